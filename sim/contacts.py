@@ -1,0 +1,129 @@
+"""Classify the ball's contacts per substep into events: net, rim, paddle, robot body, ground."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from sim.arena import BALL, GROUND, NET_SURFACE, paddle_geom_name
+from sim.constants import NUM_ROBOTS, robot_prefix
+
+
+class ContactKind(enum.IntEnum):
+    """What the ball touched."""
+
+    NET = 1
+    """The net surface."""
+    RIM = 2
+    """The rim or a leg of the set (its frame)."""
+    PADDLE = 3
+    """A robot's paddle."""
+    ROBOT = 4
+    """Any other body of a robot (links, base)."""
+    GROUND = 5
+    """The ground."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContactEvent:
+    """The ball starting or ending contact with something, at one substep."""
+
+    time: float
+    """Simulation time of the substep [s]."""
+    kind: ContactKind
+    """What the ball touched."""
+    robot: int | None
+    """The robot touched (for `PADDLE` and `ROBOT`), else ``None``."""
+    begin: bool
+    """``True`` when the contact starts at this substep, ``False`` when it ends."""
+    pos: tuple[float, float, float]
+    """Ball centre at the substep, world frame [m]."""
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable form."""
+        return {
+            "time": self.time,
+            "kind": self.kind.name.lower(),
+            "robot": self.robot,
+            "begin": self.begin,
+            "pos": list(self.pos),
+        }
+
+
+_NO_ROBOT = -1
+
+
+def build_geom_table(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """Per-geom (kind, robot) tables for `model`; kind 0 marks the ball itself.
+
+    Looks everything up by name, so geom order does not matter.
+    """
+    kinds = np.zeros(model.ngeom, dtype=np.int8)
+    robots = np.full(model.ngeom, _NO_ROBOT, dtype=np.int8)
+    for geom_id in range(model.ngeom):
+        name = model.geom(geom_id).name
+        body_name = model.body(model.geom_bodyid[geom_id]).name
+        if name == BALL:
+            continue
+        if name == GROUND:
+            kinds[geom_id] = ContactKind.GROUND
+        elif name == NET_SURFACE:
+            kinds[geom_id] = ContactKind.NET
+        elif name.startswith("net/"):
+            kinds[geom_id] = ContactKind.RIM
+        else:
+            for robot in range(NUM_ROBOTS):
+                if body_name.startswith(robot_prefix(robot)):
+                    robots[geom_id] = robot
+                    is_paddle = name == paddle_geom_name(robot)
+                    kinds[geom_id] = ContactKind.PADDLE if is_paddle else ContactKind.ROBOT
+                    break
+            else:
+                raise ValueError(f"geom {name!r} on body {body_name!r} belongs to no known part")
+    return kinds, robots
+
+
+class ContactTracker:
+    """Turns the contact list of each substep into begin/end events of the ball's contacts."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self._kinds, self._robots = build_geom_table(model)
+        self._ball_geom = model.geom(BALL).id
+        self._ball_body = model.body(BALL).id
+        self.active: frozenset[tuple[int, int]] = frozenset()
+        """The (kind, robot) pairs in contact with the ball at the last substep."""
+
+    def update(self, data: mujoco.MjData, out: list[ContactEvent]) -> None:
+        """Append to `out` the events of the substep just stepped in `data`."""
+        if data.ncon == 0 and not self.active:
+            return
+        now = set()
+        if data.ncon:
+            geoms = data.contact.geom
+            for g1, g2 in geoms:
+                other = g2 if g1 == self._ball_geom else g1 if g2 == self._ball_geom else -1
+                if other >= 0:
+                    now.add((int(self._kinds[other]), int(self._robots[other])))
+        if now == self.active:
+            return
+        pos = tuple(float(x) for x in data.xpos[self._ball_body])
+        time = float(data.time)
+        for key in sorted(now - self.active):
+            out.append(_event(time, key, True, pos))
+        for key in sorted(self.active - now):
+            out.append(_event(time, key, False, pos))
+        self.active = frozenset(now)
+
+
+def _event(time: float, key: tuple[int, int], begin: bool, pos: tuple) -> ContactEvent:
+    kind, robot = key
+    return ContactEvent(
+        time=time,
+        kind=ContactKind(kind),
+        robot=None if robot == _NO_ROBOT else robot,
+        begin=begin,
+        pos=pos,
+    )

@@ -1,0 +1,181 @@
+"""The owner of MjModel/MjData: steps substeps, reports contact events, snapshots and restores."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from sim.arena import BALL, READY_KEY, build_mj_model
+from sim.config import ArenaConfig
+from sim.constants import ARM_JOINTS, NUM_ROBOTS, check_robot, robot_prefix
+from sim.contacts import ContactEvent, ContactTracker
+
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+_BAD_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+MAX_BALL_SPEED = 60.0
+"""A ball faster than this is taken as a physics blow-up [m/s]."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class StepResult:
+    """What happened during one call of `Physics.step`."""
+
+    events: tuple[ContactEvent, ...]
+    """Ball contact events of every substep, in time order."""
+    substeps: int
+    """Substeps actually taken (fewer than asked when the physics diverged)."""
+    diverged: str | None = None
+    """Why the physics is invalid (NaN, blow-up), or ``None`` when all is well."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class PhysicsSnapshot:
+    """A full copy of the simulation state; `Physics.restore` makes it current again."""
+
+    state: np.ndarray
+    """MuJoCo integration state (``mjSTATE_INTEGRATION``: time, qpos, qvel, act, warm start, ctrl, ...)."""
+    gravity_on: bool
+    """Whether gravity was on."""
+    active_contacts: frozenset[tuple[int, int]]
+    """The ball's contacts at the snapshot, so events continue seamlessly after a restore."""
+
+    @property
+    def time(self) -> float:
+        """Simulation time of the snapshot [s]."""
+        return float(self.state[0])
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the snapshot [bytes]."""
+        return int(self.state.nbytes)
+
+
+class Physics:
+    """Owns the arena's MjModel and MjData; the only writer of MjData.
+
+    Indices are resolved by name once: `qpos_idx`, `dof_idx` and `act_idx` are (4, 7) integer arrays
+    of each arm's joint positions, velocities and actuators.
+    """
+
+    def __init__(self, cfg: ArenaConfig | None = None) -> None:
+        self.cfg = cfg or ArenaConfig()
+        self.model = build_mj_model(self.cfg)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        joints = [[m.joint(f"{robot_prefix(r)}{j}") for j in ARM_JOINTS] for r in range(NUM_ROBOTS)]
+        self.qpos_idx = np.array([[j.qposadr[0] for j in row] for row in joints])
+        self.dof_idx = np.array([[j.dofadr[0] for j in row] for row in joints])
+        self.act_idx = np.array(
+            [[m.actuator(f"{robot_prefix(r)}{j}").id for j in ARM_JOINTS] for r in range(NUM_ROBOTS)]
+        )
+        ball = m.joint(BALL)
+        self._ball_qpos = int(ball.qposadr[0])
+        self._ball_dof = int(ball.dofadr[0])
+        self._tracker = ContactTracker(m)
+        self._state_size = mujoco.mj_stateSize(m, _STATE)
+        self._gravity_on = True
+        self.reset()
+
+    # --- state -------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Arms at the ready pose, ball resting above the net, time 0, gravity on."""
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key(READY_KEY).id)
+        self.set_gravity(True)
+        self._tracker.active = frozenset()
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return float(self.data.time)
+
+    @property
+    def gravity_on(self) -> bool:
+        """Whether gravity is on."""
+        return self._gravity_on
+
+    def set_gravity(self, on: bool) -> None:
+        """Switch gravity on or off; takes effect at the next substep."""
+        self._gravity_on = bool(on)
+        self.model.opt.gravity[:] = (0.0, 0.0, -self.cfg.gravity if on else 0.0)
+
+    def ball_pos(self) -> np.ndarray:
+        """Ball centre, world frame, shape (3,) [m]."""
+        return self.data.qpos[self._ball_qpos : self._ball_qpos + 3].copy()
+
+    def ball_vel(self) -> np.ndarray:
+        """Ball linear velocity, world frame, shape (3,) [m/s]."""
+        return self.data.qvel[self._ball_dof : self._ball_dof + 3].copy()
+
+    def set_ball(self, pos, vel=(0.0, 0.0, 0.0), angvel=(0.0, 0.0, 0.0)) -> None:
+        """Place the ball at `pos` [m] with velocity `vel` [m/s] and spin `angvel` [rad/s]."""
+        pos, vel, angvel = (np.asarray(x, dtype=float).reshape(3) for x in (pos, vel, angvel))
+        if not (np.isfinite(pos).all() and np.isfinite(vel).all() and np.isfinite(angvel).all()):
+            raise ValueError(f"ball state must be finite, got pos={pos}, vel={vel}, angvel={angvel}")
+        a, d = self._ball_qpos, self._ball_dof
+        self.data.qpos[a : a + 3] = pos
+        self.data.qpos[a + 3 : a + 7] = (1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[d : d + 3] = vel
+        self.data.qvel[d + 3 : d + 6] = angvel
+        mujoco.mj_forward(self.model, self.data)
+
+    def arm_q(self, robot: int) -> np.ndarray:
+        """Joint positions of `robot`'s arm, shape (7,) [rad]."""
+        return self.data.qpos[self.qpos_idx[check_robot(robot)]]
+
+    def set_arm_q(self, robot: int, q) -> None:
+        """Place `robot`'s arm at joint positions `q` [rad] at rest."""
+        q = np.asarray(q, dtype=float).reshape(7)
+        if not np.isfinite(q).all():
+            raise ValueError(f"joint positions must be finite, got {q}")
+        self.data.qpos[self.qpos_idx[check_robot(robot)]] = q
+        self.data.qvel[self.dof_idx[robot]] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_torques(self, tau: np.ndarray) -> None:
+        """Joint torques of all arms, shape (4, 7) [N m]; clipped to the actuator limits by MuJoCo."""
+        self.data.ctrl[self.act_idx] = tau
+
+    # --- stepping ----------------------------------------------------------------------------
+    def step(self, n: int = 1) -> StepResult:
+        """Advance `n` substeps with the current controls; never raises on a physics blow-up."""
+        m, d = self.model, self.data
+        warnings = d.warning
+        before = [warnings[w].number for w in _BAD_WARNINGS]
+        events: list[ContactEvent] = []
+        update = self._tracker.update
+        for k in range(n):
+            mujoco.mj_step(m, d)
+            update(d, events)
+            if [warnings[w].number for w in _BAD_WARNINGS] != before:
+                return StepResult(events=tuple(events), substeps=k + 1, diverged="MuJoCo reported NaN or unstable state")
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            return StepResult(events=tuple(events), substeps=n, diverged="non-finite state")
+        speed = float(np.linalg.norm(d.qvel[self._ball_dof : self._ball_dof + 3]))
+        if speed > MAX_BALL_SPEED:
+            return StepResult(events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s")
+        return StepResult(events=tuple(events), substeps=n)
+
+    # --- snapshots ---------------------------------------------------------------------------
+    def snapshot(self) -> PhysicsSnapshot:
+        """Copy of the full state; restoring it and applying the same controls replays bit for bit."""
+        state = np.empty(self._state_size)
+        mujoco.mj_getState(self.model, self.data, state, _STATE)
+        state.flags.writeable = False
+        return PhysicsSnapshot(state=state, gravity_on=self._gravity_on, active_contacts=self._tracker.active)
+
+    def restore(self, snap: PhysicsSnapshot) -> None:
+        """Make `snap` the current state (including gravity and contact bookkeeping)."""
+        if snap.state.shape != (self._state_size,):
+            raise ValueError(f"snapshot has {snap.state.size} values, this model needs {self._state_size}")
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_setState(self.model, self.data, snap.state, _STATE)
+        self.set_gravity(snap.gravity_on)
+        self._tracker.active = snap.active_contacts
+        mujoco.mj_forward(self.model, self.data)
