@@ -1,0 +1,60 @@
+"""spikeball: the command line.
+
+Every subcommand is a frozen dataclass; tyro turns their fields into options and ``--help``.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated
+
+import tyro
+
+from server.bench import BenchPhysics, run_bench_physics
+from server.demo import Demo, run_demo
+
+
+@dataclass(frozen=True, kw_only=True)
+class Model:
+    """Write the arena as MJCF that plain ``mujoco.MjModel.from_xml_path`` loads."""
+
+    out: Path = Path("spikeball_arena.xml")
+    """Output MJCF file."""
+
+
+def run_model(cmd: Model) -> int:
+    """Write the arena MJCF to `cmd.out`."""
+    from sim.export import write_mjcf
+
+    path = write_mjcf(cmd.out)
+    print(f"wrote {path} (open it with `python -m mujoco.viewer --mjcf={path}`)")
+    return 0
+
+
+Command = (
+    Annotated[Model, tyro.conf.subcommand("model")]
+    | Annotated[Demo, tyro.conf.subcommand("demo")]
+    | Annotated[BenchPhysics, tyro.conf.subcommand("bench-physics")]
+)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``spikeball`` console script."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    # `spikeball bench NAME` is spelled as two words; tyro sees one subcommand `bench-NAME`.
+    if len(args) >= 2 and args[0] == "bench" and not args[1].startswith("-"):
+        args = [f"bench-{args[1]}", *args[2:]]
+    cmd = tyro.cli(Command, args=args, prog="spikeball")  # type: ignore[arg-type]
+    if isinstance(cmd, Model):
+        return run_model(cmd)
+    if isinstance(cmd, Demo):
+        return run_demo(cmd)
+    if isinstance(cmd, BenchPhysics):
+        return run_bench_physics(cmd)
+    raise AssertionError(cmd)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
