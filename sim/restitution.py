@@ -45,13 +45,16 @@ def compute_restitution_solref(restitution: float, *, stiffness: float, timestep
 
     Starts from the damped-spring value ``damping = 2 zeta sqrt(stiffness)`` with
     ``zeta = -ln(e) / sqrt(pi^2 + ln(e)^2)`` and corrects the time-discretisation error by bisection
-    on the simulated drop test (`measure_restitution`), to within 0.002.
+    on the simulated drop test (`measure_restitution`), to within 0.002 (the least restitution
+    reachable at a stable damping, 0.03-0.1 depending on stiffness, is returned for smaller asks).
     """
     check_range("restitution", restitution, 0.0, 1.0)
     check_positive("stiffness", stiffness)
     check_positive("timestep", timestep)
     root_k = math.sqrt(stiffness)
-    low, high = 0.0, 4.0 * root_k  # Damping bracket [1/s]; restitution falls as damping rises.
+    # Damping bracket [1/s]; restitution falls as damping rises. Damping above ~1/timestep makes the
+    # contact unstable, so the least restitution reachable is a few percent.
+    low, high = 0.0, min(4.0 * root_k, 1.0 / timestep)
     for _ in range(30):
         damping = 0.5 * (low + high)
         e = measure_restitution((-stiffness, -damping), timestep=timestep)

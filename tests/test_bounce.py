@@ -1,0 +1,92 @@
+"""Restitution of the net, the paddle and the ground, measured by simulated drops in the arena."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from control import JointPD
+from sim import ContactKind, Physics, paddle_site_name
+from sim.config import ArenaConfig, PaddleConfig
+from sim.restitution import compute_restitution_solref, measure_restitution
+
+# A pose of robot 0 whose paddle faces straight up (checked in the test).
+PADDLE_UP_Q = (0.0, 0.9, 0.0, -0.7214, -1.57, 1.6, 2.4)
+
+
+def _drop(physics: Physics, pos, kind: ContactKind, seconds: float = 3.0, pd: JointPD | None = None):
+    """Drop the ball from rest at `pos`; return (impact speed, peak height of its first rebound)."""
+    physics.set_ball(pos)
+    impact_speed, peak, bounced = None, -math.inf, False
+    for _ in range(round(seconds / physics.model.opt.timestep)):
+        if pd is not None:
+            physics.set_torques(pd.compute())
+        result = physics.step(1)
+        for event in result.events:
+            if event.kind == kind and event.begin and impact_speed is None:
+                impact_speed = float(np.linalg.norm(physics.ball_vel()))
+            if event.kind == kind and not event.begin:
+                bounced = True
+            if event.begin and bounced:
+                return impact_speed, peak
+        if bounced:
+            peak = max(peak, float(physics.ball_pos()[2]))
+            if physics.ball_vel()[2] < 0:
+                return impact_speed, peak
+    return impact_speed, peak
+
+
+def test_net_rebounds_a_ball_dropped_from_5_feet_about_20_inches(physics):
+    """Official net tension: a ball dropped from 1.52 m (bottom of ball, above the ground)
+    rebounds about 0.51 m above the net surface."""
+    radius = physics.cfg.ball.radius
+    _, peak = _drop(physics, (0.0, 0.0, 1.524 + radius), ContactKind.NET)
+    rebound = peak - radius - physics.cfg.net.height
+    assert rebound == pytest.approx(0.508, abs=0.05)
+    restitution = math.sqrt(rebound / (1.524 - physics.cfg.net.height))
+    assert restitution == pytest.approx(0.62, abs=0.03)
+
+
+def test_paddle_restitution_matches_its_config_field(physics):
+    physics.set_arm_q(0, PADDLE_UP_Q)
+    pd = JointPD(physics)
+    pd.target[0] = PADDLE_UP_Q
+    site = physics.data.site(paddle_site_name(0))
+    assert site.xmat.reshape(3, 3)[2, 2] > math.cos(math.radians(3))
+    face = site.xpos.copy()
+    radius = physics.cfg.ball.radius
+    drop = 0.5
+    _, peak = _drop(physics, face + (0, 0, radius + drop), ContactKind.PADDLE, pd=pd)
+    face_now = physics.data.site(paddle_site_name(0)).xpos[2]
+    restitution = math.sqrt((peak - radius - face_now) / drop)
+    assert restitution == pytest.approx(physics.cfg.paddle.restitution, abs=0.05)
+
+
+def test_paddle_restitution_follows_a_changed_config():
+    cfg = ArenaConfig(paddle=PaddleConfig(restitution=0.5))
+    solref = compute_restitution_solref(0.5, stiffness=cfg.paddle.stiffness, timestep=cfg.timestep)
+    assert measure_restitution(solref, timestep=cfg.timestep) == pytest.approx(0.5, abs=0.01)
+    physics = Physics(cfg)
+    geom = physics.model.geom(f"robot0/paddle")
+    np.testing.assert_allclose(geom.solref, solref)
+
+
+def test_ground_is_soft_and_barely_bounces(physics):
+    radius = physics.cfg.ball.radius
+    _, peak = _drop(physics, (2.0, 0.0, 1.0 + radius), ContactKind.GROUND)
+    assert peak - radius < 0.05
+
+
+@pytest.mark.parametrize("restitution", [0.1, 0.3, 0.62, 0.8, 1.0])
+@pytest.mark.parametrize("stiffness", [5e4, 2e5])
+def test_restitution_solref_reproduces_the_asked_restitution(restitution, stiffness):
+    solref = compute_restitution_solref(restitution, stiffness=stiffness, timestep=0.001)
+    assert solref[0] == -stiffness and solref[1] <= 0
+    assert measure_restitution(solref, timestep=0.001) == pytest.approx(restitution, abs=0.01)
+
+
+def test_restitution_solref_stays_stable_and_near_dead_for_zero():
+    solref = compute_restitution_solref(0.0, stiffness=2e5, timestep=0.001)
+    assert measure_restitution(solref, timestep=0.001) < 0.12
