@@ -33,8 +33,7 @@ def run_bench_physics(cmd: BenchPhysics) -> int:
         physics.reset()
         start = time.perf_counter()
         for _ in range(cmd.steps):
-            physics.set_torques(pd.compute())
-            physics.step(1)
+            physics.step(1, control=pd.compute)
         loop_rates.append(cmd.steps / (time.perf_counter() - start))
         physics.reset()
         m, d = physics.model, physics.data

@@ -33,8 +33,7 @@ def run_demo(cmd: Demo) -> int:
     peak, left_net, printed = 0.0, False, 0
     start = time.perf_counter()
     for _ in range(steps):
-        physics.set_torques(pd.compute())
-        result = physics.step(1)
+        result = physics.step(1, control=pd.compute)
         for event in result.events:
             if event.begin and printed < 6:
                 who = f" robot {event.robot}" if event.robot is not None else ""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -143,18 +144,35 @@ class Physics:
         self.data.ctrl[self.act_idx] = tau
 
     # --- stepping ----------------------------------------------------------------------------
-    def step(self, n: int = 1) -> StepResult:
-        """Advance `n` substeps with the current controls; never raises on a physics blow-up."""
+    def step(self, n: int = 1, control: Callable[[], np.ndarray] | None = None) -> StepResult:
+        """Advance `n` substeps; never raises on a physics blow-up.
+
+        Args:
+            n: Substeps to take.
+            control: Called once per substep after MuJoCo has computed the current state's
+                kinematics and bias forces (``mj_step1``) and before integration (``mj_step2``);
+                returns the arms' joint torques, shape (4, 7) [N m]. Without it the current
+                controls are held. Controllers that read MjData must be run this way, so that
+                what they see depends only on the state (which makes restore-and-replay exact).
+        """
         m, d = self.model, self.data
         warnings = d.warning
         before = [warnings[w].number for w in _BAD_WARNINGS]
         events: list[ContactEvent] = []
         update = self._tracker.update
+        act_idx = self.act_idx
         for k in range(n):
-            mujoco.mj_step(m, d)
+            if control is None:
+                mujoco.mj_step(m, d)
+            else:
+                mujoco.mj_step1(m, d)
+                d.ctrl[act_idx] = control()
+                mujoco.mj_step2(m, d)
             update(d, events)
             if [warnings[w].number for w in _BAD_WARNINGS] != before:
-                return StepResult(events=tuple(events), substeps=k + 1, diverged="MuJoCo reported NaN or unstable state")
+                return StepResult(
+                    events=tuple(events), substeps=k + 1, diverged="MuJoCo reported NaN or unstable state"
+                )
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return StepResult(events=tuple(events), substeps=n, diverged="non-finite state")
         speed = float(np.linalg.norm(d.qvel[self._ball_dof : self._ball_dof + 3]))

@@ -21,9 +21,7 @@ def _drop(physics: Physics, pos, kind: ContactKind, seconds: float = 3.0, pd: Jo
     physics.set_ball(pos)
     impact_speed, peak, bounced = None, -math.inf, False
     for _ in range(round(seconds / physics.model.opt.timestep)):
-        if pd is not None:
-            physics.set_torques(pd.compute())
-        result = physics.step(1)
+        result = physics.step(1, control=None if pd is None else pd.compute)
         for event in result.events:
             if event.kind == kind and event.begin and impact_speed is None:
                 impact_speed = float(np.linalg.norm(physics.ball_vel()))

@@ -1,0 +1,101 @@
+"""The Physics owner: stepping, gravity switching, snapshot/restore exactness, divergence."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from control import JointPD
+from sim import Physics
+
+
+def _run(physics: Physics, pd: JointPD, steps: int):
+    """Step under joint PD; return the stacked (qpos, qvel) trajectory and all events."""
+    states, events = [], []
+    for _ in range(steps):
+        result = physics.step(1, control=pd.compute)
+        events.extend(result.events)
+        states.append(np.concatenate([physics.data.qpos, physics.data.qvel]))
+    return np.array(states), events
+
+
+def test_restore_then_same_controls_reproduce_the_trajectory_bit_for_bit(physics):
+    pd = JointPD(physics)
+    pd.target[:, 0] += 0.4  # The arms swing, so the state is far from a rest point.
+    physics.set_ball((0.05, 0.0, 0.8), vel=(0.3, 0.2, 0.0))
+    _run(physics, pd, 300)
+    snap = physics.snapshot()
+    first, first_events = _run(physics, pd, 900)  # Includes net bounces.
+    assert first_events
+    physics.restore(snap)
+    second, second_events = _run(physics, pd, 900)
+    assert np.array_equal(first, second)
+    assert first_events == second_events
+
+
+def test_restore_brings_back_time_gravity_and_state_after_changes(physics):
+    physics.step(10)
+    snap = physics.snapshot()
+    qpos = physics.data.qpos.copy()
+    physics.set_gravity(False)
+    physics.set_ball((1.0, 1.0, 2.0), vel=(1.0, 0.0, 0.0))
+    physics.step(50)
+    physics.restore(snap)
+    assert physics.time == pytest.approx(snap.time)
+    assert physics.gravity_on
+    assert np.array_equal(physics.data.qpos, qpos)
+
+
+def test_snapshot_is_an_immutable_copy(physics):
+    snap = physics.snapshot()
+    physics.step(20)
+    assert snap.time == 0.0
+    with pytest.raises(ValueError):
+        snap.state[0] = 1.0
+    assert snap.nbytes == snap.state.size * 8
+
+
+def test_gravity_switches_off_and_on_at_run_time(physics):
+    physics.set_ball((2.0, 2.0, 1.0))
+    physics.set_gravity(False)
+    physics.step(200)
+    np.testing.assert_allclose(physics.ball_pos(), (2.0, 2.0, 1.0), atol=1e-12)
+    physics.set_gravity(True)
+    physics.step(200)
+    assert physics.ball_pos()[2] == pytest.approx(1.0 - 0.5 * 9.81 * 0.2**2, abs=0.005)
+
+
+def test_blown_up_state_is_reported_not_raised(physics):
+    physics.data.qvel[physics.dof_idx[1, 2]] = np.nan
+    result = physics.step(10)
+    assert result.diverged is not None
+    assert result.substeps <= 10
+
+
+def test_runaway_ball_is_reported_as_divergence(physics):
+    physics.set_ball((0.0, 3.0, 1.0), vel=(0.0, 200.0, 0.0))
+    physics.set_gravity(False)
+    result = physics.step(1)
+    assert result.diverged is not None and "ball speed" in result.diverged
+
+
+def test_healthy_steps_report_no_divergence_and_advance_time(physics):
+    result = physics.step(25)
+    assert result.diverged is None and result.substeps == 25
+    assert physics.time == pytest.approx(0.025)
+
+
+@pytest.mark.parametrize("bad", [(np.nan, 0, 1), (0, np.inf, 1)])
+def test_non_finite_ball_state_is_rejected_and_nothing_changes(physics, bad):
+    before = physics.data.qpos.copy()
+    with pytest.raises(ValueError, match="finite"):
+        physics.set_ball(bad)
+    assert np.array_equal(physics.data.qpos, before)
+
+
+def test_restore_rejects_a_snapshot_of_another_model_size(physics):
+    snap = physics.snapshot()
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="snapshot has"):
+        physics.restore(replace(snap, state=snap.state[:-1]))
