@@ -44,8 +44,12 @@ def run_bench_physics(cmd: BenchPhysics) -> int:
     loop = statistics.median(loop_rates)
     bare = statistics.median(bare_rates)
     dt = physics.model.opt.timestep
-    print(f"arena: nq={physics.model.nq} nv={physics.model.nv} ngeom={physics.model.ngeom}, dt={dt * 1e3:g} ms")
-    print(f"joint PD + Physics.step: {loop:,.0f} steps/s (median of {cmd.repeats}), real-time factor {loop * dt:.1f}")
+    print(
+        f"arena: nq={physics.model.nq} nv={physics.model.nv} ngeom={physics.model.ngeom}, dt={dt * 1e3:g} ms"
+    )
+    print(
+        f"joint PD + Physics.step: {loop:,.0f} steps/s (median of {cmd.repeats}), real-time factor {loop * dt:.1f}"
+    )
     print(f"bare mj_step (no control): {bare:,.0f} steps/s, real-time factor {bare * dt:.1f}")
     summary = {
         "bench": "physics",

@@ -19,7 +19,12 @@ READY_KEY = "ready"
 
 # Paddle frame in link7: z (the face normal) along link7's (cos -45deg, sin -45deg, 0), the
 # direction the Panda hand faces, and x along link7's z (the flange axis, from handle to tip).
-PADDLE_IN_LINK7_WXYZ = (0.2705980500730985, 0.6532814824381882, -0.2705980500730985, 0.6532814824381882)
+PADDLE_IN_LINK7_WXYZ = (
+    0.2705980500730985,
+    0.6532814824381882,
+    -0.2705980500730985,
+    0.6532814824381882,
+)
 
 # Collision filter: the ball collides with everything; nothing else collides with anything.
 _BALL_BITS = (1, 1)  # (contype, conaffinity).
@@ -52,7 +57,9 @@ def _set_bits(geom: mujoco.MjsGeom, bits: tuple[int, int]) -> None:
 
 def _add_net(spec: mujoco.MjSpec, cfg: ArenaConfig) -> None:
     net = cfg.net
-    solref = compute_restitution_solref(net.restitution, stiffness=net.stiffness, timestep=cfg.timestep)
+    solref = compute_restitution_solref(
+        net.restitution, stiffness=net.stiffness, timestep=cfg.timestep
+    )
     body = spec.worldbody.add_body(name="net")
     surface = body.add_geom(
         name=NET_SURFACE,
@@ -71,8 +78,12 @@ def _add_net(spec: mujoco.MjSpec, cfg: ArenaConfig) -> None:
                 type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                 size=[net.rim_radius, 0, 0],
                 fromto=[
-                    net.radius * math.cos(a0), net.radius * math.sin(a0), net.height,
-                    net.radius * math.cos(a1), net.radius * math.sin(a1), net.height,
+                    net.radius * math.cos(a0),
+                    net.radius * math.sin(a0),
+                    net.height,
+                    net.radius * math.cos(a1),
+                    net.radius * math.sin(a1),
+                    net.height,
                 ],  # fmt: skip
                 rgba=[0.95, 0.8, 0.1, 1],
             )
@@ -153,7 +164,9 @@ def build_arena_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
         rgba=[0.45, 0.6, 0.35, 1],
     )
     _set_bits(ground, _OTHER_BITS)
-    spec.worldbody.add_light(pos=[0, 0, 4], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    spec.worldbody.add_light(
+        pos=[0, 0, 4], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    )
     _add_net(spec, cfg)
     for robot in range(NUM_ROBOTS):
         _add_arm(spec, cfg, robot)

@@ -127,7 +127,9 @@ class ArenaConfig:
             check_range(f"bases[{i}].x", x, -10.0, 10.0)
             check_range(f"bases[{i}].y", y, -10.0, 10.0)
             if math.hypot(x, y) < self.net.radius + 0.2:
-                raise ValueError(f"`bases[{i}]` = {(x, y)} is inside the net (radius {self.net.radius} m)")
+                raise ValueError(
+                    f"`bases[{i}]` = {(x, y)} is inside the net (radius {self.net.radius} m)"
+                )
         if len(self.ready_q) != 7:
             raise ValueError(f"`ready_q` must have 7 joint angles, got {len(self.ready_q)}")
         if len(self.torque_limits) != 7:

@@ -9,7 +9,13 @@ from pathlib import Path
 import mujoco
 
 _URDF_SUFFIX = "panda_description/urdf/panda.urdf"
-_REMOVED_BODIES = ("panda_link8", "panda_hand", "panda_hand_tcp", "panda_leftfinger", "panda_rightfinger")
+_REMOVED_BODIES = (
+    "panda_link8",
+    "panda_hand",
+    "panda_hand_tcp",
+    "panda_leftfinger",
+    "panda_rightfinger",
+)
 FLANGE_OFFSET = 0.107
 """Distance from the link7 frame to the flange along link7's z axis [m] (URDF `panda_joint8`)."""
 
@@ -66,7 +72,9 @@ def build_panda_spec(*, armature: float, torque_limits: tuple[float, ...]) -> mu
             geom.name = f"{body.name}_collision{k}"
     arm_joints = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_HINGE]
     if len(arm_joints) != len(torque_limits):
-        raise ValueError(f"expected {len(torque_limits)} arm joints in {urdf}, found {len(arm_joints)}")
+        raise ValueError(
+            f"expected {len(torque_limits)} arm joints in {urdf}, found {len(arm_joints)}"
+        )
     for joint, limit in zip(arm_joints, torque_limits):
         joint.armature = armature
         joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE

@@ -73,7 +73,10 @@ class Physics:
         self.qpos_idx = np.array([[j.qposadr[0] for j in row] for row in joints])
         self.dof_idx = np.array([[j.dofadr[0] for j in row] for row in joints])
         self.act_idx = np.array(
-            [[m.actuator(f"{robot_prefix(r)}{j}").id for j in ARM_JOINTS] for r in range(NUM_ROBOTS)]
+            [
+                [m.actuator(f"{robot_prefix(r)}{j}").id for j in ARM_JOINTS]
+                for r in range(NUM_ROBOTS)
+            ]
         )
         ball = m.joint(BALL)
         self._ball_qpos = int(ball.qposadr[0])
@@ -118,7 +121,9 @@ class Physics:
         """Place the ball at `pos` [m] with velocity `vel` [m/s] and spin `angvel` [rad/s]."""
         pos, vel, angvel = (np.asarray(x, dtype=float).reshape(3) for x in (pos, vel, angvel))
         if not (np.isfinite(pos).all() and np.isfinite(vel).all() and np.isfinite(angvel).all()):
-            raise ValueError(f"ball state must be finite, got pos={pos}, vel={vel}, angvel={angvel}")
+            raise ValueError(
+                f"ball state must be finite, got pos={pos}, vel={vel}, angvel={angvel}"
+            )
         a, d = self._ball_qpos, self._ball_dof
         self.data.qpos[a : a + 3] = pos
         self.data.qpos[a + 3 : a + 7] = (1.0, 0.0, 0.0, 0.0)
@@ -171,13 +176,17 @@ class Physics:
             update(d, events)
             if [warnings[w].number for w in _BAD_WARNINGS] != before:
                 return StepResult(
-                    events=tuple(events), substeps=k + 1, diverged="MuJoCo reported NaN or unstable state"
+                    events=tuple(events),
+                    substeps=k + 1,
+                    diverged="MuJoCo reported NaN or unstable state",
                 )
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return StepResult(events=tuple(events), substeps=n, diverged="non-finite state")
         speed = float(np.linalg.norm(d.qvel[self._ball_dof : self._ball_dof + 3]))
         if speed > MAX_BALL_SPEED:
-            return StepResult(events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s")
+            return StepResult(
+                events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s"
+            )
         return StepResult(events=tuple(events), substeps=n)
 
     # --- snapshots ---------------------------------------------------------------------------
@@ -186,12 +195,16 @@ class Physics:
         state = np.empty(self._state_size)
         mujoco.mj_getState(self.model, self.data, state, _STATE)
         state.flags.writeable = False
-        return PhysicsSnapshot(state=state, gravity_on=self._gravity_on, active_contacts=self._tracker.active)
+        return PhysicsSnapshot(
+            state=state, gravity_on=self._gravity_on, active_contacts=self._tracker.active
+        )
 
     def restore(self, snap: PhysicsSnapshot) -> None:
         """Make `snap` the current state (including gravity and contact bookkeeping)."""
         if snap.state.shape != (self._state_size,):
-            raise ValueError(f"snapshot has {snap.state.size} values, this model needs {self._state_size}")
+            raise ValueError(
+                f"snapshot has {snap.state.size} values, this model needs {self._state_size}"
+            )
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_setState(self.model, self.data, snap.state, _STATE)
         self.set_gravity(snap.gravity_on)

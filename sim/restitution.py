@@ -13,7 +13,9 @@ _PROBE_SPEED = 4.0  # Impact speed of the calibration drop [m/s].
 _PROBE_RADIUS = 0.05  # Radius of the calibration ball [m].
 
 
-def measure_restitution(solref: tuple[float, float], *, timestep: float, speed: float = _PROBE_SPEED) -> float:
+def measure_restitution(
+    solref: tuple[float, float], *, timestep: float, speed: float = _PROBE_SPEED
+) -> float:
     """Restitution of a ball hitting a plane with `solref` at `speed`, simulated in MuJoCo.
 
     Gravity is off so that the ratio of exit to impact speed is the contact's own restitution.
@@ -22,7 +24,9 @@ def measure_restitution(solref: tuple[float, float], *, timestep: float, speed: 
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0.0, 0.0, 0.0]
-    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.1], priority=1, solref=list(solref))
+    spec.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.1], priority=1, solref=list(solref)
+    )
     body = spec.worldbody.add_body(pos=[0, 0, _PROBE_RADIUS + 0.01])
     body.add_freejoint()
     body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[_PROBE_RADIUS, 0, 0], mass=0.03)
@@ -40,7 +44,9 @@ def measure_restitution(solref: tuple[float, float], *, timestep: float, speed: 
 
 
 @functools.cache
-def compute_restitution_solref(restitution: float, *, stiffness: float, timestep: float) -> tuple[float, float]:
+def compute_restitution_solref(
+    restitution: float, *, stiffness: float, timestep: float
+) -> tuple[float, float]:
     """Direct-mode ``solref = (-stiffness, -damping)`` whose simulated restitution is `restitution`.
 
     Starts from the damped-spring value ``damping = 2 zeta sqrt(stiffness)`` with

@@ -104,7 +104,9 @@ def test_arms_never_collide_with_themselves_or_each_other(mj_model):
             low.append(mj_model.joint(f"{robot_prefix(robot)}{joint}").range[0])
             high.append(mj_model.joint(f"{robot_prefix(robot)}{joint}").range[1])
     adrs = [
-        mj_model.joint(f"{robot_prefix(r)}{j}").qposadr[0] for r in range(NUM_ROBOTS) for j in ARM_JOINTS
+        mj_model.joint(f"{robot_prefix(r)}{j}").qposadr[0]
+        for r in range(NUM_ROBOTS)
+        for j in ARM_JOINTS
     ]
     ball = mj_model.joint(BALL).qposadr[0]
     for _ in range(200):

@@ -16,7 +16,9 @@ from sim.restitution import compute_restitution_solref, measure_restitution
 PADDLE_UP_Q = (0.0, 0.9, 0.0, -0.7214, -1.57, 1.6, 2.4)
 
 
-def _drop(physics: Physics, pos, kind: ContactKind, seconds: float = 3.0, pd: JointPD | None = None):
+def _drop(
+    physics: Physics, pos, kind: ContactKind, seconds: float = 3.0, pd: JointPD | None = None
+):
     """Drop the ball from rest at `pos`; return (impact speed, peak height of its first rebound)."""
     physics.set_ball(pos)
     impact_speed, peak, bounced = None, -math.inf, False
@@ -67,7 +69,7 @@ def test_paddle_restitution_follows_a_changed_config():
     solref = compute_restitution_solref(0.5, stiffness=cfg.paddle.stiffness, timestep=cfg.timestep)
     assert measure_restitution(solref, timestep=cfg.timestep) == pytest.approx(0.5, abs=0.01)
     physics = Physics(cfg)
-    geom = physics.model.geom(f"robot0/paddle")
+    geom = physics.model.geom("robot0/paddle")
     np.testing.assert_allclose(geom.solref, solref)
 
 
