@@ -12,7 +12,7 @@ from typing import Annotated
 
 import tyro
 
-from server.bench import BenchPhysics, run_bench_physics
+from server.bench import BenchBounce, BenchPhysics, run_bench_bounce, run_bench_physics
 from server.demo import Demo, run_demo
 
 
@@ -37,6 +37,7 @@ Command = (
     Annotated[Model, tyro.conf.subcommand("model")]
     | Annotated[Demo, tyro.conf.subcommand("demo")]
     | Annotated[BenchPhysics, tyro.conf.subcommand("bench-physics")]
+    | Annotated[BenchBounce, tyro.conf.subcommand("bench-bounce")]
 )
 
 
@@ -53,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
         return run_demo(cmd)
     if isinstance(cmd, BenchPhysics):
         return run_bench_physics(cmd)
+    if isinstance(cmd, BenchBounce):
+        return run_bench_bounce(cmd)
     raise AssertionError(cmd)
 
 

@@ -8,41 +8,17 @@ import numpy as np
 import pytest
 
 from control import JointPD
+from server.bench import PADDLE_UP_Q
 from sim import ContactKind, Physics, paddle_site_name
 from sim.config import ArenaConfig, PaddleConfig
-from sim.restitution import compute_restitution_solref, measure_restitution
-
-# A pose of robot 0 whose paddle faces straight up (checked in the test).
-PADDLE_UP_Q = (0.0, 0.9, 0.0, -0.7214, -1.57, 1.6, 2.4)
-
-
-def _drop(
-    physics: Physics, pos, kind: ContactKind, seconds: float = 3.0, pd: JointPD | None = None
-):
-    """Drop the ball from rest at `pos`; return (impact speed, peak height of its first rebound)."""
-    physics.set_ball(pos)
-    impact_speed, peak, bounced = None, -math.inf, False
-    for _ in range(round(seconds / physics.model.opt.timestep)):
-        result = physics.step(1, control=None if pd is None else pd.compute)
-        for event in result.events:
-            if event.kind == kind and event.begin and impact_speed is None:
-                impact_speed = float(np.linalg.norm(physics.ball_vel()))
-            if event.kind == kind and not event.begin:
-                bounced = True
-            if event.begin and bounced:
-                return impact_speed, peak
-        if bounced:
-            peak = max(peak, float(physics.ball_pos()[2]))
-            if physics.ball_vel()[2] < 0:
-                return impact_speed, peak
-    return impact_speed, peak
+from sim.restitution import compute_restitution_solref, measure_rebound, measure_restitution
 
 
 def test_net_rebounds_a_ball_dropped_from_5_feet_about_20_inches(physics):
     """Official net tension: a ball dropped from 1.52 m (bottom of ball, above the ground)
     rebounds about 0.51 m above the net surface."""
     radius = physics.cfg.ball.radius
-    _, peak = _drop(physics, (0.0, 0.0, 1.524 + radius), ContactKind.NET)
+    peak = measure_rebound(physics, (0.0, 0.0, 1.524 + radius), ContactKind.NET)
     rebound = peak - radius - physics.cfg.net.height
     assert rebound == pytest.approx(0.508, abs=0.05)
     restitution = math.sqrt(rebound / (1.524 - physics.cfg.net.height))
@@ -58,7 +34,9 @@ def test_paddle_restitution_matches_its_config_field(physics):
     face = site.xpos.copy()
     radius = physics.cfg.ball.radius
     drop = 0.5
-    _, peak = _drop(physics, face + (0, 0, radius + drop), ContactKind.PADDLE, pd=pd)
+    peak = measure_rebound(
+        physics, face + (0, 0, radius + drop), ContactKind.PADDLE, control=pd.compute
+    )
     face_now = physics.data.site(paddle_site_name(0)).xpos[2]
     restitution = math.sqrt((peak - radius - face_now) / drop)
     assert restitution == pytest.approx(physics.cfg.paddle.restitution, abs=0.05)
@@ -75,8 +53,14 @@ def test_paddle_restitution_follows_a_changed_config():
 
 def test_ground_is_soft_and_barely_bounces(physics):
     radius = physics.cfg.ball.radius
-    _, peak = _drop(physics, (2.0, 0.0, 1.0 + radius), ContactKind.GROUND)
-    assert peak - radius < 0.05
+    physics.set_ball((2.0, 0.0, 1.0 + radius))
+    landed, highest = False, 0.0
+    for _ in range(1500):
+        landed = landed or any(e.kind == ContactKind.GROUND for e in physics.step(1).events)
+        if landed:
+            highest = max(highest, physics.ball_pos()[2] - radius)
+    assert landed
+    assert highest < 0.02
 
 
 @pytest.mark.parametrize("restitution", [0.1, 0.3, 0.62, 0.8, 1.0])
