@@ -1,0 +1,316 @@
+"""The referee: official Spikeball rules as a pure function of its state and the contact events.
+
+Rules enforced (official rules, rally scoring):
+
+- "Possession changes when the ball contacts the net. Each team has up to 3 touches per
+  possession"; the same robot may not touch twice in a row; any body part counts as a touch.
+- "The rally ends and a point is awarded when: the ball contacts the ground or otherwise isn't
+  returned onto the net within 3 touches; the ball is hit directly into the rim; the ball bounces
+  and falls back onto the net or rim; the ball clearly rolls across the net." A pocket during a
+  rally is legal.
+- Serve: "the server stands 180 degrees across the designated receiver, the only player allowed
+  to field the serve"; the serve must hit the net first; a rim or a pocket on the serve is a fault;
+  two attempts. "If the receiving team wins the point, the next designated player serves according
+  to the initial sequence. Otherwise, the server switches places with his/her partner and serves to
+  the other receiving team member" (robots stay put, so the partner serves to the robot across).
+- Games to `points_to_win`, won by `win_by`.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, replace
+
+from sim.config import check_positive, check_range
+from sim.constants import NUM_ROBOTS, ROBOT_TEAM, Team, check_robot
+from sim.contacts import ContactEvent, ContactKind
+
+
+class Phase(enum.Enum):
+    """Where the game is."""
+
+    DEAD_BALL = "dead_ball"
+    """Between points or serve attempts: contacts are ignored until `begin_serve`."""
+    SERVE_TOSS = "serve_toss"
+    """The ball is tossed; the server must hit it."""
+    SERVE_FLIGHT = "serve_flight"
+    """The server hit it; it must land on the net, clear of the rim."""
+    RALLY = "rally"
+    """The ball is in play."""
+    GAME_OVER = "game_over"
+    """A team has won."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class RefereeConfig:
+    """Rule parameters."""
+
+    points_to_win: int = 21
+    """Points that win a game."""
+    win_by: int = 2
+    """Required lead at the end of a game."""
+    max_touches: int = 3
+    """Touches allowed per possession."""
+    serve_order: tuple[int, ...] = (0, 1, 3, 2)
+    """Serving sequence, alternating the teams' robots."""
+    pocket_radius: float = 0.385
+    """A serve landing with the ball's centre farther than this from the net's axis is a pocket [m]."""
+    pocket_window: float = 0.03
+    """A rim contact this soon after a net contact is part of the same (pocket) bounce [s]."""
+    touch_window: float = 0.05
+    """Contacts of one robot this close together are one touch [s]."""
+    roll_time: float = 0.08
+    """A single net contact longer than this is a roll [s] (a bounce lasts ~15 ms)."""
+    possession_timeout: float = 6.0
+    """A possession longer than this without reaching the net is lost [s]."""
+
+    def __post_init__(self) -> None:
+        check_range("points_to_win", self.points_to_win, 1, 1000)
+        check_range("win_by", self.win_by, 1, 100)
+        check_range("max_touches", self.max_touches, 1, 10)
+        if sorted(self.serve_order) != list(range(NUM_ROBOTS)) or any(
+            ROBOT_TEAM[a] is ROBOT_TEAM[b] for a, b in zip(self.serve_order, self.serve_order[1:])
+        ):
+            raise ValueError(
+                f"`serve_order` must list robots 0-3 alternating teams, got {self.serve_order}"
+            )
+        for name in (
+            "pocket_radius",
+            "pocket_window",
+            "touch_window",
+            "roll_time",
+            "possession_timeout",
+        ):
+            check_positive(name, getattr(self, name))
+
+
+@dataclass(frozen=True, kw_only=True)
+class RefereeState:
+    """Everything the referee remembers; immutable, so snapshots are free."""
+
+    cfg: RefereeConfig
+    score: tuple[int, int] = (0, 0)
+    """Points of (red, blue)."""
+    phase: Phase = Phase.DEAD_BALL
+    server: int = 0
+    """Robot serving (or about to)."""
+    order_index: int = 0
+    """Position of the designated server in `cfg.serve_order`."""
+    attempt: int = 1
+    """Serve attempt, 1 or 2."""
+    possession: Team = Team.RED
+    touches: int = 0
+    """Touches of the team in possession since the ball last left the net."""
+    last_toucher: int | None = None
+    last_touch_time: float = -math.inf
+    last_net_time: float = -math.inf
+    net_since: float | None = None
+    """Start of the ongoing net contact, if any [s]."""
+    possession_start: float = 0.0
+    serve_in_play: bool = False
+    """The serve reached the net and nobody has touched it since."""
+    winner: Team | None = None
+
+    @property
+    def receiver(self) -> int:
+        """Robot diagonally across from the server."""
+        return (self.server + 2) % NUM_ROBOTS
+
+    @property
+    def serving_team(self) -> Team:
+        return ROBOT_TEAM[self.server]
+
+    def team_score(self, team: Team) -> int:
+        return self.score[0 if team is Team.RED else 1]
+
+
+def other(team: Team) -> Team:
+    """The opposing team."""
+    return Team.BLUE if team is Team.RED else Team.RED
+
+
+def build_referee(
+    cfg: RefereeConfig | None = None, *, first_server: int | None = None
+) -> RefereeState:
+    """A new game, 0-0, waiting for the first serve by `first_server` (default: first in order)."""
+    cfg = cfg or RefereeConfig()
+    server = cfg.serve_order[0] if first_server is None else check_robot(first_server)
+    return RefereeState(cfg=cfg, server=server, order_index=cfg.serve_order.index(server))
+
+
+def begin_serve(state: RefereeState, now: float) -> tuple[RefereeState, list[dict]]:
+    """The ball is tossed for the server: start listening for the serve."""
+    if state.phase is not Phase.DEAD_BALL:
+        raise ValueError(
+            f"a serve can begin only in a dead ball, not in phase {state.phase.value!r}"
+        )
+    new = replace(state, phase=Phase.SERVE_TOSS, touches=0, last_toucher=None, net_since=None,
+                  possession=state.serving_team, possession_start=now, serve_in_play=False)  # fmt: skip
+    event = {"type": "serve", "time": now, "server": state.server, "receiver": state.receiver,
+             "attempt": state.attempt}  # fmt: skip
+    return new, [event]
+
+
+def void_rally(state: RefereeState) -> RefereeState:
+    """Replay the point: back to a dead ball with the same server, first attempt."""
+    if state.phase is Phase.GAME_OVER:
+        return state
+    return replace(state, phase=Phase.DEAD_BALL, attempt=1, net_since=None)
+
+
+def _point(
+    state: RefereeState, winner: Team, reason: str, now: float, out: list[dict]
+) -> RefereeState:
+    red, blue = state.score
+    red, blue = (red + 1, blue) if winner is Team.RED else (red, blue + 1)
+    cfg = state.cfg
+    if winner is state.serving_team:
+        server, index = 3 - state.server, state.order_index  # The partner: 0 <-> 3, 1 <-> 2.
+    else:
+        index = (state.order_index + 1) % NUM_ROBOTS
+        server = cfg.serve_order[index]
+    out.append(
+        {"type": "point", "time": now, "team": winner.value, "reason": reason, "score": [red, blue]}
+    )
+    lead = abs(red - blue)
+    done = max(red, blue) >= cfg.points_to_win and lead >= cfg.win_by
+    new = replace(state, score=(red, blue), server=server, order_index=index, attempt=1,
+                  phase=Phase.GAME_OVER if done else Phase.DEAD_BALL, net_since=None,
+                  winner=winner if done else None)  # fmt: skip
+    if done:
+        out.append({"type": "game_over", "time": now, "winner": winner.value, "score": [red, blue]})
+    return new
+
+
+def _fault(
+    state: RefereeState, team: Team, reason: str, now: float, out: list[dict]
+) -> RefereeState:
+    out.append({"type": "fault", "time": now, "team": team.value, "reason": reason})
+    return _point(state, other(team), reason, now, out)
+
+
+def _service_fault(state: RefereeState, reason: str, now: float, out: list[dict]) -> RefereeState:
+    out.append({"type": "fault", "time": now, "team": state.serving_team.value, "reason": reason,
+                "attempt": state.attempt})  # fmt: skip
+    if state.attempt == 1:
+        return replace(state, phase=Phase.DEAD_BALL, attempt=2, net_since=None)
+    return _point(state, other(state.serving_team), reason, now, out)
+
+
+def _touch(state: RefereeState, robot: int, now: float, out: list[dict]) -> RefereeState:
+    if robot == state.last_toucher and now - state.last_touch_time <= state.cfg.touch_window:
+        return replace(state, last_touch_time=now)  # The same touch, still going on.
+    team = ROBOT_TEAM[robot]
+    if state.phase is Phase.SERVE_TOSS:
+        if robot != state.server:
+            return _service_fault(state, "serve_touched_by_other", now, out)
+        out.append({"type": "touch", "time": now, "robot": robot, "team": team.value, "touch": 1})
+        return replace(
+            state, phase=Phase.SERVE_FLIGHT, last_toucher=robot, last_touch_time=now, touches=1
+        )
+    if state.phase is Phase.SERVE_FLIGHT:
+        return _service_fault(
+            state,
+            "serve_double_touch" if robot == state.server else "serve_touched_by_other",
+            now,
+            out,
+        )
+    if team is not state.possession:
+        return _fault(state, team, "touch_out_of_turn", now, out)
+    if state.serve_in_play and robot != state.receiver:
+        return _fault(state, team, "serve_fielded_by_partner", now, out)
+    if robot == state.last_toucher:
+        return _fault(state, team, "same_robot_twice", now, out)
+    touches = state.touches + 1
+    if touches > state.cfg.max_touches:
+        return _fault(state, team, "too_many_touches", now, out)
+    out.append({"type": "touch", "time": now, "robot": robot, "team": team.value, "touch": touches})
+    return replace(
+        state, touches=touches, last_toucher=robot, last_touch_time=now, serve_in_play=False
+    )
+
+
+def _net(state: RefereeState, event: ContactEvent, out: list[dict]) -> RefereeState:
+    now = event.time
+    flicker = state.phase is Phase.RALLY and now - state.last_net_time <= state.cfg.pocket_window
+    state = replace(state, net_since=now)
+    if flicker and state.touches == 0:
+        return state  # The same bounce, its contact flickering.
+    out.append({"type": "net", "time": now, "pos": list(event.pos)})
+    if state.phase is Phase.SERVE_TOSS:
+        return _service_fault(state, "toss_dropped", now, out)
+    if state.phase is Phase.SERVE_FLIGHT:
+        if math.hypot(event.pos[0], event.pos[1]) > state.cfg.pocket_radius:
+            return _service_fault(state, "serve_pocket", now, out)
+        return replace(state, phase=Phase.RALLY, possession=other(state.serving_team), touches=0,
+                       last_toucher=None, last_net_time=now, possession_start=now, serve_in_play=True)  # fmt: skip
+    if state.touches == 0:
+        return _fault(state, other(state.possession), "fell_back_on_net", now, out)
+    return replace(state, possession=other(state.possession), touches=0, last_toucher=None,
+                   last_net_time=now, possession_start=now)  # fmt: skip
+
+
+def _rim(state: RefereeState, event: ContactEvent, out: list[dict]) -> RefereeState:
+    now = event.time
+    out.append({"type": "rim", "time": now, "pos": list(event.pos)})
+    if state.phase is Phase.SERVE_TOSS:
+        return _service_fault(state, "toss_dropped", now, out)
+    if state.phase is Phase.SERVE_FLIGHT:
+        return _service_fault(state, "serve_rim", now, out)
+    if state.touches > 0:
+        return _fault(state, state.possession, "hit_rim", now, out)
+    in_pocket = state.net_since is not None or now - state.last_net_time <= state.cfg.pocket_window
+    if not in_pocket:
+        return _fault(state, other(state.possession), "fell_back_on_rim", now, out)
+    if state.serve_in_play:
+        return _service_fault(state, "serve_pocket", now, out)
+    return state  # A pocket in a rally is legal.
+
+
+def update_referee(
+    state: RefereeState, events: tuple[ContactEvent, ...] | list[ContactEvent], now: float
+) -> tuple[RefereeState, list[dict]]:
+    """Apply the contact `events` (time ordered) and the passage of time up to `now` [s].
+
+    Returns the new state and the game events it produced (JSON-serialisable dicts with ``type``
+    and ``time``): ``touch``, ``net``, ``rim``, ``ground``, ``fault``, ``point``, ``game_over``.
+    """
+    out: list[dict] = []
+    for event in events:
+        if state.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
+            break
+        if not event.begin:
+            if event.kind == ContactKind.NET and state.net_since is not None:
+                if (
+                    event.time - state.net_since > state.cfg.roll_time
+                    and state.phase is Phase.RALLY
+                ):
+                    state = _fault(state, other(state.possession), "rolled_on_net", event.time, out)
+                    continue
+                state = replace(state, net_since=None, last_net_time=event.time)
+            continue
+        if event.kind == ContactKind.NET:
+            state = _net(state, event, out)
+        elif event.kind == ContactKind.RIM:
+            state = _rim(state, event, out)
+        elif event.kind == ContactKind.GROUND:
+            out.append({"type": "ground", "time": event.time, "pos": list(event.pos)})
+            if state.phase is Phase.SERVE_TOSS:
+                state = _service_fault(state, "toss_dropped", event.time, out)
+            elif state.phase is Phase.SERVE_FLIGHT:
+                state = _service_fault(state, "serve_missed_net", event.time, out)
+            else:
+                state = _fault(state, state.possession, "ground", event.time, out)
+        else:
+            assert event.robot is not None
+            state = _touch(state, event.robot, event.time, out)
+    if state.phase is Phase.RALLY:
+        if state.net_since is not None and now - state.net_since > state.cfg.roll_time:
+            state = _fault(state, other(state.possession), "rolled_on_net", now, out)
+        elif now - state.possession_start > state.cfg.possession_timeout:
+            state = _fault(state, state.possession, "possession_timeout", now, out)
+    elif state.phase in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT):
+        if now - state.possession_start > state.cfg.possession_timeout:
+            state = _service_fault(state, "serve_timeout", now, out)
+    return state, out
