@@ -1,0 +1,109 @@
+"""A robot-free copy of the arena that integrates the ball through its contacts with the set.
+
+Between contacts the ball's flight is closed form (`control.flight`); a spring contact on a 1 ms
+grid, however, has an outcome that depends on where between two steps it begins, so no fixed
+restitution reproduces MuJoCo to the millimetre. `ContactReplay` steps the few milliseconds of a
+contact in a copy of the arena without the arms: same geoms, solver and options, so the result is
+MuJoCo's own (bit for bit, since the arms never touch the set and the ball's constraint rows are
+decoupled from theirs).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from sim.arena import BALL, GROUND, NET_SURFACE, build_arena_spec
+from sim.config import ArenaConfig
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReplayResult:
+    """The ball state after a replayed stretch of flight."""
+
+    steps: int
+    """Timesteps taken."""
+    pos: np.ndarray
+    """Ball centre at the end, shape (3,) [m]."""
+    vel: np.ndarray
+    """Ball velocity at the end, shape (3,) [m/s]."""
+    angvel: np.ndarray
+    """Ball spin at the end, shape (3,) [rad/s]."""
+    touched: tuple[tuple[int, str, np.ndarray], ...]
+    """First step, kind (``net``, ``rim``, ``leg``, ``ground``) and ball centre of each contact begun."""
+
+
+def build_ball_world_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
+    """The arena's MjSpec with the four robots (bodies, actuators, keyframe) removed."""
+    spec = build_arena_spec(cfg)
+    for body in list(spec.worldbody.bodies):
+        if body.name.startswith("robot"):
+            spec.delete(body)
+    for actuator in list(spec.actuators):
+        spec.delete(actuator)
+    for key in list(spec.keys):
+        spec.delete(key)
+    return spec
+
+
+def _geom_kind(name: str) -> str:
+    if name == NET_SURFACE:
+        return "net"
+    if name == GROUND:
+        return "ground"
+    if name.startswith("net/rim"):
+        return "rim"
+    return "leg"
+
+
+class ContactReplay:
+    """Owns the ball world's MjModel/MjData; `replay` steps the ball from a given state."""
+
+    def __init__(self, cfg: ArenaConfig | None = None, *, gravity_on: bool = True) -> None:
+        self.cfg = cfg or ArenaConfig()
+        self.model = build_ball_world_spec(self.cfg).compile()
+        self.data = mujoco.MjData(self.model)
+        self._ball_geom = self.model.geom(BALL).id
+        self._kinds = [_geom_kind(self.model.geom(i).name) for i in range(self.model.ngeom)]
+        self.set_gravity(gravity_on)
+
+    def set_gravity(self, on: bool) -> None:
+        """Switch gravity on or off, like `sim.Physics.set_gravity`."""
+        self.model.opt.gravity[:] = (0.0, 0.0, -self.cfg.gravity if on else 0.0)
+
+    def replay(self, pos, vel, angvel, *, until, max_steps: int) -> ReplayResult:
+        """Step the ball from (`pos`, `vel`, `angvel`) while ``until(pos)`` is false.
+
+        Stops at the first step after which the ball has no contact and ``until(pos)`` is true, at
+        a ground contact, or after `max_steps`.
+        """
+        d = self.data
+        mujoco.mj_resetData(self.model, d)
+        d.qpos[:3] = pos
+        d.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[:3] = vel
+        d.qvel[3:6] = angvel
+        touched: list[tuple[int, str, np.ndarray]] = []
+        active: set[str] = set()
+        steps = 0
+        while steps < max_steps:
+            mujoco.mj_step(self.model, d)
+            steps += 1
+            now = set()
+            for g1, g2 in d.contact.geom[: d.ncon]:
+                other = g2 if g1 == self._ball_geom else g1
+                now.add(self._kinds[other])
+            for kind in sorted(now - active):
+                touched.append((steps, kind, d.qpos[:3].copy()))
+            active = now
+            if "ground" in now or (not now and until(d.qpos[:3])):
+                break
+        return ReplayResult(
+            steps=steps,
+            pos=d.qpos[:3].copy(),
+            vel=d.qvel[:3].copy(),
+            angvel=d.qvel[3:6].copy(),
+            touched=tuple(touched),
+        )
