@@ -1,0 +1,322 @@
+"""Strike planning: launch velocity to a target, paddle normal and speed by the mirror law.
+
+Closed forms (g the gravity vector, e the paddle restitution):
+
+- launch velocity for flight time T from ``p`` to ``p*``: ``v_out = (p* - p)/T - g T/2``; the
+  minimum-speed shot has ``T* = sqrt(2 |p* - p| / |g|)``;
+- mirror law (frictionless, heavy paddle): ``n = (v_out - v_in)/|v_out - v_in|``, paddle speed along
+  n ``s = (v_out.n + e v_in.n)/(1 + e)``. With the identified tangential retention ``c_t`` and the
+  spin term of `ImpactModel`, ``n`` is along ``v_out - c_t v_in - (1 - c_t) r w x n`` (c_t = 1, w = 0
+  is the frictionless law).
+
+`plan_strike` also accounts for the contact lasting `ImpactModel.duration` (the ball leaves the
+face displaced, later), schedules the touch at the sub-step phase the impact model was identified
+at, rejects strikes through the rim, out of the zone, too fast for the paddle or too early for the
+arm, and falls back to the best feasible (strike time, flight time) pair.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from control.flight import FlightConfig, FlightPath, compute_near_set
+from control.impact import ImpactModel
+from control.intercept import ArmTiming, HittingZone, compute_path_windows
+
+
+def compute_launch_velocity(start, target, flight_time: float, g_vec) -> np.ndarray:
+    """Velocity that carries a ballistic point from `start` to `target` in `flight_time` [m/s]."""
+    return (np.asarray(target) - np.asarray(start)) / flight_time - 0.5 * np.asarray(
+        g_vec
+    ) * flight_time
+
+
+def compute_min_speed_time(start, target, gravity: float) -> float:
+    """Flight time of the minimum-speed shot, ``sqrt(2 |dp| / g)`` [s] (``nan`` without gravity)."""
+    if gravity <= 0:
+        return math.nan
+    return math.sqrt(2.0 * float(np.linalg.norm(np.subtract(target, start))) / gravity)
+
+
+def compute_mirror_law(v_in, v_out, restitution: float, tangential: float = 1.0, spin_term=None):
+    """Paddle normal and normal speed that turn `v_in` into `v_out`.
+
+    Args:
+        v_in: Ball velocity before the impact [m/s].
+        v_out: Wanted ball velocity after it [m/s].
+        restitution: Paddle restitution e.
+        tangential: Tangential retention c_t (1 for a frictionless paddle).
+        spin_term: ``(1 - c_t) r w x n`` from the previous estimate of n [m/s] (``None``: zero).
+
+    Returns:
+        (n, s): the unit normal (pointing at the incoming ball) and the paddle speed along it [m/s];
+        ``(None, nan)`` when ``v_out`` equals the retained incoming velocity.
+    """
+    v_in, v_out = np.asarray(v_in, dtype=float), np.asarray(v_out, dtype=float)
+    d = v_out - tangential * v_in
+    if spin_term is not None:
+        d = d - spin_term
+    norm = float(np.linalg.norm(d))
+    if norm < 1e-9:
+        return None, math.nan
+    n = d / norm
+    s = (float(v_out @ n) + restitution * float(v_in @ n)) / (1.0 + restitution)
+    return n, s
+
+
+def compute_face_wxyz(normal, reference_wxyz=(1.0, 0.0, 0.0, 0.0)) -> np.ndarray:
+    """Paddle orientation (w, x, y, z) with z along `normal`, rotated least about it from the
+    reference frame: x is the reference x projected onto the face plane."""
+    w, x, y, z = reference_wxyz
+    ref_x = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+    n = np.asarray(normal, dtype=float)
+    ax = ref_x - (ref_x @ n) * n
+    if np.linalg.norm(ax) < 1e-6:
+        ref_y = np.array([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)])
+        ax = ref_y - (ref_y @ n) * n
+    ax /= np.linalg.norm(ax)
+    R = np.column_stack([ax, np.cross(n, ax), n])
+    return _matrix_to_wxyz(R)
+
+
+def _matrix_to_wxyz(R: np.ndarray) -> np.ndarray:
+    t = np.trace(R)
+    if t > 0:
+        s = 2.0 * math.sqrt(t + 1.0)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0] * 4
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q = np.array(q)
+    return q / np.linalg.norm(q) * (1 if q[0] >= 0 else -1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StrikeLimits:
+    """Limits a strike must respect, and where the fallback search looks."""
+
+    max_paddle_speed: float = 2.0
+    """Largest paddle speed along its normal [m/s]."""
+    rim_clearance: float = 0.01
+    """Least gap between the outgoing ball and the rim (or net, ground) [m]."""
+    zone_tolerance: float = 0.05
+    """How far the paddle face may lie outside the hitting zone [m]."""
+    time_factors: tuple[float, ...] = (1.0, 0.85, 1.2, 0.7, 1.45, 0.55, 1.8, 2.2)
+    """Flight times tried, as factors of the requested one."""
+    strike_spacing: float = 0.02
+    """Spacing of the strike times tried along the in-zone windows [s]."""
+    max_strike_times: int = 12
+    """Most strike times tried."""
+    phase: float = 0.5
+    """Sub-step phase of the touch (as in `identify_impact_model`) the strike is scheduled at."""
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class StrikeState:
+    """What the arm controller must realise: the paddle's pose and velocity at the touch."""
+
+    robot: int
+    """Striking robot."""
+    t_hit: float
+    """Time the ball touches the paddle face [s]."""
+    face_pos: np.ndarray
+    """Paddle face centre at `t_hit` (the ball centre is at ``face_pos + r n``), shape (3,) [m]."""
+    normal: np.ndarray
+    """Unit face normal, toward the ball, shape (3,)."""
+    wxyz: np.ndarray
+    """Paddle orientation (z axis along `normal`), shape (4,)."""
+    paddle_speed: float
+    """Paddle speed along `normal` [m/s]."""
+    ball_pos: np.ndarray
+    """Ball centre at `t_hit`, shape (3,) [m]."""
+    ball_vel_in: np.ndarray
+    """Ball velocity at `t_hit`, shape (3,) [m/s]."""
+    ball_vel_out: np.ndarray
+    """Planned ball velocity as it leaves the face, shape (3,) [m/s]."""
+    t_exit: float
+    """Time the ball leaves the face [s]."""
+    exit_pos: np.ndarray
+    """Ball centre as it leaves the face, shape (3,) [m]."""
+    target: np.ndarray
+    """Aim point of the ball centre, shape (3,) [m]."""
+    flight_time: float
+    """Planned flight time from `t_exit` to the target [s]."""
+
+    @property
+    def paddle_vel(self) -> np.ndarray:
+        """Paddle velocity at the touch, ``paddle_speed * normal`` (no tangential part) [m/s]."""
+        return self.paddle_speed * self.normal
+
+    @property
+    def t_arrive(self) -> float:
+        """Planned time at the target [s]."""
+        return self.t_exit + self.flight_time
+
+
+@dataclass(frozen=True, kw_only=True)
+class NoStrike:
+    """An explicit "no strike", with the reason."""
+
+    reason: str
+    """Why no strike is possible."""
+
+
+def _solve(path, t_c, target, T, paddle: ImpactModel, flight: FlightConfig):
+    """Strike at touch time `t_c` reaching `target` after flight time `T`; None if degenerate."""
+    arc = path.arc_at(t_c)
+    g = flight.g_vec
+    half_dt_g = 0.5 * flight.timestep * g
+    p_c = arc.position(t_c)
+    v_in = arc.velocity(t_c) + half_dt_g  # Slope of the grid parabola.
+    w = arc.angvel
+    tau, r = paddle.duration, flight.ball_radius
+    n, s, spin, g_contact = None, 0.0, None, np.zeros(3)
+    u_out = compute_launch_velocity(p_c, target, T, g)
+    for _ in range(6):
+        # The impact must supply u_out less what gravity adds during the contact.
+        n_new, s = compute_mirror_law(
+            v_in, u_out - g_contact, paddle.restitution, paddle.tangential, spin
+        )
+        if n_new is None:
+            return None
+        n = n_new
+        spin = (1.0 - paddle.tangential) * r * np.cross(w, n)
+        g_n = (g @ n) * n
+        g_contact = tau * (paddle.gravity_normal * g_n + paddle.gravity_tangential * (g - g_n))
+        v_t = v_in - (v_in @ n) * n
+        p_exit = p_c + tau * (s * n + paddle.slide * v_t)
+        u_out = compute_launch_velocity(p_exit, target, T, g)
+    return p_c, v_in, n, s, p_exit, u_out
+
+
+def _outgoing_clear(
+    p_exit, u_out, T, target_on_net: bool, flight: FlightConfig, clearance: float
+) -> str | None:
+    """Why the outgoing arc hits the set or ground before the target, or None if clear."""
+    g = flight.g_vec
+    s = np.arange(0.0, T, flight.timestep or 1e-3)
+    pts = p_exit + u_out * s[:, None] + 0.5 * g * s[:, None] ** 2
+    rho = np.hypot(pts[:, 0], pts[:, 1])
+    rim = np.hypot(rho - flight.net_radius, pts[:, 2] - flight.net_height)
+    if np.any(rim < flight.rim_radius + flight.ball_radius + clearance):
+        return "passes through the rim"
+    if target_on_net:
+        # Only the last few steps may be near the net surface.
+        early = s < T - 0.02
+        if np.any(compute_near_set(flight, pts[early], margin=0.0)):
+            return "touches the set before the target"
+    elif np.any(compute_near_set(flight, pts, margin=clearance)):
+        return "touches the set or ground"
+    return None
+
+
+def plan_strike(
+    path: FlightPath,
+    *,
+    robot: int,
+    zone: HittingZone,
+    target,
+    flight_time: float | None,
+    now: float,
+    paddle: ImpactModel,
+    flight: FlightConfig,
+    paddle_pos=None,
+    limits: StrikeLimits | None = None,
+    timing: ArmTiming | None = None,
+    reference_wxyz=(1.0, 0.0, 0.0, 0.0),
+) -> StrikeState | NoStrike:
+    """Plan `robot`'s strike of the ball on `path` to `target` in `flight_time` (None: min speed).
+
+    Tries strike times along the in-zone windows (earliest first) and flight times around the
+    requested one, and returns the feasible strike nearest the request (flight-time ratio first,
+    then lateness), or `NoStrike` with the most common reason. Never raises on bad input.
+    """
+    limits = limits or StrikeLimits()
+    timing = timing or ArmTiming()
+    target = np.asarray(target, dtype=float).reshape(-1)
+    if target.shape != (3,) or not np.isfinite(target).all():
+        return NoStrike(reason=f"target not three finite numbers: {target}")
+    if not path.ok:
+        return NoStrike(reason=f"no predicted path ({path.end}: {path.reason})")
+    windows = [(max(lo, now), hi) for lo, hi in compute_path_windows(path, zone) if hi >= now]
+    if not windows:
+        return NoStrike(reason="the ball never enters the hitting zone")
+    dt = flight.timestep or 1e-3
+    times = []
+    for lo, hi in windows:
+        t = lo
+        while t <= hi and len(times) < limits.max_strike_times:
+            # Schedule the touch `phase` of a step before a grid time.
+            k = math.ceil(t / dt + limits.phase - 1e-9)
+            t_c = (k - limits.phase) * dt
+            if t_c <= hi:
+                times.append(t_c)
+            t += limits.strike_spacing
+    start = paddle_pos if paddle_pos is not None else None
+    if flight_time is None or not math.isfinite(flight_time) or flight_time <= 0:
+        p0 = path.position(times[0])
+        flight_time = compute_min_speed_time(p0, target, flight.gravity)
+        if not math.isfinite(flight_time):
+            flight_time = float(np.linalg.norm(target - p0)) / 4.0
+    on_net = (
+        math.hypot(target[0], target[1]) < flight.surface_radius
+        and abs(target[2] - flight.net_height - flight.ball_radius) < 0.02
+    )
+    reasons: Counter[str] = Counter()
+    best, best_cost = None, math.inf
+    for factor in limits.time_factors:
+        T = flight_time * factor
+        for t_c in times:
+            cost = abs(math.log(factor)) + 0.5 * (t_c - times[0])
+            if cost >= best_cost:
+                continue
+            sol = _solve(path, t_c, target, T, paddle, flight)
+            if sol is None:
+                reasons["degenerate mirror law"] += 1
+                continue
+            p_c, v_in, n, s, p_exit, u_out = sol
+            face = p_c - flight.ball_radius * n
+            why = None
+            if (v_in - s * n) @ n >= 0:
+                why = "ball does not approach the face"
+            elif abs(s) > limits.max_paddle_speed:
+                why = f"paddle speed {abs(s):.2f} m/s over {limits.max_paddle_speed} m/s"
+            elif not zone.contains(face, tol=limits.zone_tolerance):
+                why = "paddle face outside the hitting zone"
+            elif start is not None and t_c - now < timing.compute_reach_time(start, face):
+                why = "the arm cannot get there in time"
+            else:
+                why = _outgoing_clear(p_exit, u_out, T, on_net, flight, limits.rim_clearance)
+            if why is not None:
+                reasons[why] += 1
+                continue
+            best_cost = cost
+            best = StrikeState(
+                robot=robot,
+                t_hit=t_c,
+                face_pos=face,
+                normal=n,
+                wxyz=compute_face_wxyz(n, reference_wxyz),
+                paddle_speed=float(s),
+                ball_pos=p_c,
+                ball_vel_in=v_in - 0.5 * flight.timestep * flight.g_vec,
+                ball_vel_out=u_out - 0.5 * flight.timestep * flight.g_vec,
+                t_exit=t_c + paddle.duration,
+                exit_pos=p_exit,
+                target=target,
+                flight_time=T,
+            )
+    if best is None:
+        reason = reasons.most_common(1)[0][0] if reasons else "no candidate strike"
+        return NoStrike(reason=reason)
+    return best
