@@ -13,6 +13,7 @@ from typing import Annotated
 import tyro
 
 from server.bench import BenchBounce, BenchPhysics, run_bench_bounce, run_bench_physics
+from server.bench_strike import BenchStrike, run_bench_strike
 from server.demo import Demo, run_demo
 
 
@@ -38,6 +39,7 @@ Command = (
     | Annotated[Demo, tyro.conf.subcommand("demo")]
     | Annotated[BenchPhysics, tyro.conf.subcommand("bench-physics")]
     | Annotated[BenchBounce, tyro.conf.subcommand("bench-bounce")]
+    | Annotated[BenchStrike, tyro.conf.subcommand("bench-strike")]
 )
 
 
@@ -56,6 +58,8 @@ def main(argv: list[str] | None = None) -> int:
         return run_bench_physics(cmd)
     if isinstance(cmd, BenchBounce):
         return run_bench_bounce(cmd)
+    if isinstance(cmd, BenchStrike):
+        return run_bench_strike(cmd)
     raise AssertionError(cmd)
 
 
