@@ -1,0 +1,262 @@
+"""Operational-space control of the four paddles, all arms in one batched step.
+
+For each arm, with paddle Jacobian ``J`` (6x7, world axes), joint-space inertia ``M`` and bias
+torques ``h`` (gravity, Coriolis, centrifugal), both from Pinocchio at the measured state::
+
+    a*    = a_d + Kp e + Kd (v_d - J dq) - Jdot dq         desired task acceleration
+    Lambda = (J M^-1 J^T + diag(rho))^-1                   task inertia, damped near singularities
+    tau0  = Kp_n (q_n - q) - Kd_n dq                       posture, acts in the null space
+    tau   = J^T Lambda (a* - J M^-1 tau0) + tau0 + h + tau_guard
+
+``J^T Lambda (a* - J M^-1 tau0) + tau0`` equals ``J^T Lambda a* + N^T tau0`` with the dynamically
+consistent projector ``N^T = I - J^T Lambda J M^-1``, with one small solve instead of a 7x7 product.
+``e`` is the position error and ``sin(angle) * axis`` of the rotation from the current to the
+desired face frame, both clipped (far targets saturate instead of blowing up). ``tau_guard``
+pushes joints back from their limits and brakes joints faster than their speed limit. The result
+is clipped to the Panda's torque limits.
+
+The hot path is a handful of Pinocchio calls over the 28-DoF four-arm model and ~30 numpy
+operations on (4, ., .) stacks with preallocated outputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from control.kinematics import NQ, ArenaKinematics
+from control.paddle_target import PaddleTargets
+from sim import NUM_ROBOTS, Physics
+
+try:  # The gufunc behind np.linalg.solve without its ~3 us of Python checks per call.
+    from numpy.linalg._umath_linalg import solve1 as _solve1
+except ImportError:  # pragma: no cover - numpy layout change
+    _solve1 = np.linalg.solve
+
+
+@dataclass(frozen=True, kw_only=True)
+class OscConfig:
+    """Gains and safety margins of the operational-space controller."""
+
+    kp_pos: float = 900.0
+    """Position stiffness of the task (per unit task inertia) [1/s^2]."""
+    kp_rot: float = 600.0
+    """Orientation stiffness of the task [1/s^2]."""
+    damping_ratio: float = 1.0
+    """Task damping ratio; ``Kd = 2 damping_ratio sqrt(Kp)``."""
+    max_pos_error: float = 0.08
+    """Position error used by the control law is clipped to this per axis [m]."""
+    max_rot_error: float = 0.6
+    """Orientation error (``sin(angle) * axis``) is clipped to this per axis [1]."""
+    singular_damping_pos: float = 2e-3
+    """Added to the linear diagonal of ``J M^-1 J^T`` [1/kg]; bounds Lambda near singularities."""
+    singular_damping_rot: float = 2e-2
+    """Added to the angular diagonal of ``J M^-1 J^T`` [1/(kg m^2)]."""
+    kp_posture: float = 20.0
+    """Null-space posture stiffness [N m/rad]."""
+    kd_posture: float = 4.0
+    """Null-space posture damping [N m s/rad]."""
+    limit_margin: float = 0.12
+    """Joints closer than this to a position limit are pushed back [rad]."""
+    limit_stiffness: float = 300.0
+    """Stiffness of the joint-limit push-back [N m/rad]."""
+    speed_fraction: float = 0.95
+    """Joints faster than this fraction of their speed limit are braked."""
+    speed_damping: float = 40.0
+    """Damping of the over-speed brake [N m s/rad]."""
+
+    def __post_init__(self) -> None:
+        for name in (
+            "kp_pos", "kp_rot", "damping_ratio", "max_pos_error", "max_rot_error",
+            "singular_damping_pos", "singular_damping_rot", "limit_margin", "speed_fraction",
+        ):  # fmt: skip
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"`{name}` must be a finite number > 0, got {value!r}")
+        for name in ("kp_posture", "kd_posture", "limit_stiffness", "speed_damping"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"`{name}` must be a finite number >= 0, got {value!r}")
+
+    @property
+    def kp(self) -> np.ndarray:
+        """Task stiffness per row (linear, angular), shape (6,) [1/s^2]."""
+        return np.array([self.kp_pos] * 3 + [self.kp_rot] * 3)
+
+    @property
+    def kd(self) -> np.ndarray:
+        """Task damping per row, shape (6,) [1/s]."""
+        return 2.0 * self.damping_ratio * np.sqrt(self.kp)
+
+
+class OperationalSpaceController:
+    """Paddle pose/velocity/acceleration tracking for all four arms at once.
+
+    One instance owns the Pinocchio data and every buffer; `update` returns a (4, 7) torque
+    array that is overwritten by the next call.
+    """
+
+    def __init__(self, kin: ArenaKinematics, cfg: OscConfig | None = None) -> None:
+        self.kin = kin
+        self.cfg = cfg = cfg or OscConfig()
+        n = NUM_ROBOTS
+        self._emax_raw = np.array([cfg.max_pos_error] * 3 + [cfg.max_rot_error] * 3)
+        self._reg = np.diag([cfg.singular_damping_pos] * 3 + [cfg.singular_damping_rot] * 3)
+        self._tau_max = kin.torque_limits
+        self._q_lo = kin.lower + cfg.limit_margin
+        self._q_hi = kin.upper - cfg.limit_margin
+        self._v_max = kin.speed_limits * cfg.speed_fraction
+        self._gravity_on = True
+        kin.update_gravity(True)
+        # Pose error: E = [Rd | pd | -I] @ B with B = [[R^T, 0], [0, 1], [0, p]] gathered from the
+        # paddle's homogeneous matrix, so E = [Rd R^T | pd - p]; then err = vec(E) @ W with the
+        # stiffness folded into W (the vee of Rd R^T gives sin(angle) * axis).
+        hom = np.arange(16).reshape(4, 4)
+        self._b_idx = np.zeros((7, 4), dtype=int)
+        self._b_idx[:3, :3] = hom[:3, :3].T
+        self._b_idx[:3, 3] = 12  # zeros of the bottom row
+        self._b_idx[3, :3], self._b_idx[3, 3] = 12, 15  # (0, 0, 0, 1)
+        self._b_idx[4:, :3] = 12
+        self._b_idx[4:, 3] = hom[:3, 3]
+        w = np.zeros((12, 6))
+        w[[3, 7, 11], [0, 1, 2]] = cfg.kp_pos
+        half = 0.5 * cfg.kp_rot
+        for row, (plus, minus) in enumerate(((9, 6), (2, 8), (4, 1)), start=3):
+            w[plus, row], w[minus, row] = half, -half
+        self._w = w
+        full6, full7 = (n, 6), (n, NQ)  # constants pre-broadcast: ufuncs skip broadcasting
+        self._emax = np.broadcast_to(cfg.kp * self._emax_raw, full6).copy()
+        self._emin = -self._emax
+        self._kd = np.broadcast_to(cfg.kd, full6).copy()
+        self._reg = np.broadcast_to(self._reg, (n, 6, 6)).copy()
+        # Joint-space terms act on the state s = (q, dq), shape (2, 4, 7).
+        self._s_ref = np.zeros((2, n, NQ))  # (posture, 0): `update` copies the posture in
+        self._s_gain = np.stack([np.full(full7, cfg.kp_posture), np.full(full7, cfg.kd_posture)])
+        self._s_lo = np.stack(
+            [np.broadcast_to(self._q_lo, full7), np.broadcast_to(-self._v_max, full7)]
+        )
+        self._s_hi = np.stack(
+            [np.broadcast_to(self._q_hi, full7), np.broadcast_to(self._v_max, full7)]
+        )
+        self._s_guard_gain = np.stack(
+            [np.full(full7, cfg.limit_stiffness), np.full(full7, cfg.speed_damping)]
+        )
+        self._tau_max = np.broadcast_to(self._tau_max, full7).copy()
+        self._tau_min = -self._tau_max
+        # Work buffers, and views of them made once.
+        self._state = np.zeros((2, n, NQ))
+        self._q, self._dq = self._state[0], self._state[1]
+        self._dq_col = self._dq[:, :, None]
+        self._b = np.zeros((n, 7, 4))
+        self._e = np.zeros((n, 3, 4))
+        self._e_flat = self._e.reshape(n, 12)
+        self._xt = np.zeros((n, 6, NQ))  # J M^-1
+        self._linv = np.zeros((n, 6, 6))  # J M^-1 J^T + reg
+        self._err = np.zeros((n, 6))
+        self._xdot = np.zeros((n, 6, 1))
+        self._xdot_flat = self._xdot.reshape(n, 6)
+        self._acc = np.zeros((n, 6))
+        self._tmp6 = np.zeros((n, 6))
+        self._col6 = np.zeros((n, 6, 1))
+        self._col6_flat = self._col6.reshape(n, 6)
+        self._force = np.zeros((n, 6))
+        self._force_row = self._force[:, None, :]
+        self._row7 = np.zeros((n, 1, NQ))
+        self._row7_flat = self._row7.reshape(n, NQ)
+        self._s_tmp = np.zeros((2, n, NQ))
+        self._tau0 = np.zeros((n, NQ))
+        self._tau0_col = self._tau0[:, :, None]
+        self._tau = np.zeros((n, NQ))
+
+    # --- setup -------------------------------------------------------------------------------
+    def build_targets(self, q: np.ndarray | None = None) -> PaddleTargets:
+        """Targets holding each arm still at its paddle pose for joints `q` (4, 7) (default: the
+        arena's ready pose), with that pose as the null-space posture."""
+        kin = self.kin
+        targets = PaddleTargets(shoulders=kin.shoulders, reach=kin.reach)
+        q = np.tile(kin.ready_q, (NUM_ROBOTS, 1)) if q is None else np.asarray(q, dtype=float)
+        for robot in range(NUM_ROBOTS):
+            pos, rot = kin.compute_paddle_transform(robot, q[robot])
+            targets.set(robot, pos=pos, rot=rot)
+            targets.set_posture(robot, q[robot])
+        return targets
+
+    @property
+    def gravity_on(self) -> bool:
+        """Whether the controller compensates gravity."""
+        return self._gravity_on
+
+    def update_gravity(self, on: bool) -> None:
+        """Compensate gravity or not (follow `Physics.set_gravity`)."""
+        if bool(on) != self._gravity_on:
+            self._gravity_on = bool(on)
+            self.kin.update_gravity(self._gravity_on)
+
+    # --- control -----------------------------------------------------------------------------
+    def update_from_physics(self, physics: Physics, targets: PaddleTargets) -> np.ndarray:
+        """`update` with the arms' state read from `physics` (gravity follows it too)."""
+        if physics.gravity_on != self._gravity_on:
+            self.update_gravity(physics.gravity_on)
+        d = physics.data
+        np.take(d.qpos, physics.qpos_idx, out=self._q)
+        np.take(d.qvel, physics.dof_idx, out=self._dq)
+        return self._update(targets)
+
+    def update(self, q: np.ndarray, dq: np.ndarray, targets: PaddleTargets) -> np.ndarray:
+        """Torques (4, 7) [N m] for joint positions `q` (4, 7) [rad] and speeds `dq` [rad/s].
+
+        `q` and `dq` must hold finite values (the physics' state; the targets are checked when
+        set). The returned array is reused by the next call.
+        """
+        self._q[:] = q
+        self._dq[:] = dq
+        return self._update(targets)
+
+    def _update(self, targets: PaddleTargets) -> np.ndarray:
+        kin, n = self.kin, NUM_ROBOTS
+        add, sub, mul, mm, lo, hi = np.add, np.subtract, np.multiply, np.matmul, np.fmax, np.fmin
+        q, state, s_tmp = self._q, self._state, self._s_tmp
+        kin.update_dynamics(q, self._dq)
+        jac, xt, linv = kin.jacobian, self._xt, self._linv
+        mm(jac, kin.minv, xt)  # J M^-1 (= (M^-1 J^T)^T, M symmetric)
+        mm(xt, jac.transpose(0, 2, 1), linv)
+        add(linv, self._reg, linv)
+        # Pose error, scaled by the stiffness and clipped.
+        err = self._err
+        np.take(kin.paddle_pose.reshape(n, 16), self._b_idx, axis=1, out=self._b)
+        mm(targets.pose_rows, self._b, self._e)
+        mm(self._e_flat, self._w, err)
+        hi(err, self._emax, err)
+        lo(err, self._emin, err)
+        # Desired task acceleration a* = Kp e + Kd (v_d - J dq) + a_d - Jdot dq.
+        acc, tmp6 = self._acc, self._tmp6
+        mm(jac, self._dq_col, self._xdot)
+        sub(targets.vel, self._xdot_flat, tmp6)
+        mul(tmp6, self._kd, tmp6)
+        add(err, tmp6, acc)
+        add(acc, targets.acc, acc)
+        sub(acc, kin.bias_acc, acc)
+        # Posture torque tau0 = Kp_n (q_n - q) - Kd_n dq, and its task effect J M^-1 tau0.
+        tau0 = self._tau0
+        self._s_ref[0] = targets.posture
+        sub(self._s_ref, state, s_tmp)
+        mul(s_tmp, self._s_gain, s_tmp)
+        add(s_tmp[0], s_tmp[1], tau0)
+        mm(xt, self._tau0_col, self._col6)
+        sub(acc, self._col6_flat, acc)
+        _solve1(linv, acc, out=self._force)
+        mm(self._force_row, jac, self._row7)
+        tau = self._tau
+        add(self._row7_flat, tau0, tau)
+        add(tau, kin.bias, tau)
+        # Joint-limit push-back and over-speed brake (not projected: they protect the arm).
+        lo(state, self._s_lo, s_tmp)
+        hi(s_tmp, self._s_hi, s_tmp)
+        sub(s_tmp, state, s_tmp)
+        mul(s_tmp, self._s_guard_gain, s_tmp)
+        add(tau, s_tmp[0], tau)
+        add(tau, s_tmp[1], tau)
+        hi(tau, self._tau_max, tau)
+        lo(tau, self._tau_min, tau)
+        return tau
