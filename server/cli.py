@@ -13,6 +13,7 @@ from typing import Annotated
 import tyro
 
 from server.bench import BenchBounce, BenchPhysics, run_bench_bounce, run_bench_physics
+from server.bench_control import BenchControl, run_bench_control
 from server.bench_strike import BenchStrike, run_bench_strike
 from server.demo import Demo, run_demo
 
@@ -40,6 +41,7 @@ Command = (
     | Annotated[BenchPhysics, tyro.conf.subcommand("bench-physics")]
     | Annotated[BenchBounce, tyro.conf.subcommand("bench-bounce")]
     | Annotated[BenchStrike, tyro.conf.subcommand("bench-strike")]
+    | Annotated[BenchControl, tyro.conf.subcommand("bench-control")]
 )
 
 
@@ -60,6 +62,8 @@ def main(argv: list[str] | None = None) -> int:
         return run_bench_bounce(cmd)
     if isinstance(cmd, BenchStrike):
         return run_bench_strike(cmd)
+    if isinstance(cmd, BenchControl):
+        return run_bench_control(cmd)
     raise AssertionError(cmd)
 
 
