@@ -117,6 +117,10 @@ class Physics:
         """Ball linear velocity, world frame, shape (3,) [m/s]."""
         return self.data.qvel[self._ball_dof : self._ball_dof + 3].copy()
 
+    def ball_angvel(self) -> np.ndarray:
+        """Ball angular velocity, world frame, shape (3,) [rad/s]."""
+        return self.data.qvel[self._ball_dof + 3 : self._ball_dof + 6].copy()
+
     def set_ball(self, pos, vel=(0.0, 0.0, 0.0), angvel=(0.0, 0.0, 0.0)) -> None:
         """Place the ball at `pos` [m] with velocity `vel` [m/s] and spin `angvel` [rad/s]."""
         pos, vel, angvel = (np.asarray(x, dtype=float).reshape(3) for x in (pos, vel, angvel))
