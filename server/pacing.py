@@ -1,0 +1,42 @@
+"""Pacing of simulated time against the wall clock: the one place the loop sleeps."""
+
+from __future__ import annotations
+
+import time
+
+
+class Pacer:
+    """Keeps ``sim time / wall time`` at a factor; factor 0 runs as fast as possible.
+
+    A change of factor (or a jump in sim time, e.g. a seek) restarts the reference point, so the
+    loop neither races to catch up nor stalls.
+    """
+
+    def __init__(self, clock=time.perf_counter, sleep=time.sleep) -> None:
+        self._clock = clock
+        self._sleep = sleep
+        self._factor = 0.0
+        self._sim0 = 0.0
+        self._wall0 = 0.0
+        self._last_sim = None
+
+    def update(self, sim_time: float, factor: float, *, max_lag: float = 0.25) -> None:
+        """Sleep until the wall clock catches up with `sim_time` at `factor` (no-op when 0).
+
+        If the loop falls more than `max_lag` [s] of wall time behind, the reference restarts
+        rather than running fast to catch up.
+        """
+        now = self._clock()
+        jumped = (
+            self._last_sim is None or sim_time < self._last_sim or sim_time - self._last_sim > 1.0
+        )
+        if factor != self._factor or jumped:
+            self._factor, self._sim0, self._wall0 = factor, sim_time, now
+        self._last_sim = sim_time
+        if factor <= 0:
+            return
+        due = self._wall0 + (sim_time - self._sim0) / factor
+        if due > now:
+            self._sleep(due - now)
+        elif now - due > max_lag:
+            self._sim0, self._wall0 = sim_time, now
