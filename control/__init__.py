@@ -1,9 +1,8 @@
 """The arms' brains: kinematics, operational-space control, ball prediction, strike planning."""
 
-from control.feasibility import Feasibility as Feasibility
-from control.feasibility import FeasibilityConfig as FeasibilityConfig
-from control.feasibility import build_strike_plan as build_strike_plan
-from control.feasibility import compute_feasibility as compute_feasibility
+from control.arm_plan import ArmPlanConfig as ArmPlanConfig
+from control.arm_plan import ArmPlanner as ArmPlanner
+from control.arm_plan import PlanFailure as PlanFailure
 from control.flight import FlightConfig as FlightConfig
 from control.flight import FlightPath as FlightPath
 from control.flight import build_flight_config as build_flight_config
@@ -16,10 +15,12 @@ from control.intercept import Intercept as Intercept
 from control.intercept import build_hitting_zones as build_hitting_zones
 from control.intercept import compute_intercept as compute_intercept
 from control.joint_pd import JointPD as JointPD
+from control.joint_plan import JointPlan as JointPlan
 from control.kinematics import ArenaKinematics as ArenaKinematics
 from control.osc import OperationalSpaceController as OperationalSpaceController
 from control.osc import OscConfig as OscConfig
 from control.paddle_target import PaddleTargets as PaddleTargets
+from control.paddle_tracker import PaddleTracker as PaddleTracker
 from control.replay import ContactReplay as ContactReplay
 from control.shot import NoStrike as NoStrike
 from control.shot import StrikeLimits as StrikeLimits
@@ -28,8 +29,3 @@ from control.shot import plan_strike as plan_strike
 from control.targets import TargetConfig as TargetConfig
 from control.targets import compute_pass_target as compute_pass_target
 from control.targets import compute_spike_target as compute_spike_target
-from control.trajectory import PaddleState as PaddleState
-from control.trajectory import StrikeGoal as StrikeGoal
-from control.trajectory import StrikeTrajectory as StrikeTrajectory
-from control.trajectory import TrajectoryConfig as TrajectoryConfig
-from control.trajectory import build_strike_trajectory as build_strike_trajectory

@@ -1,10 +1,12 @@
-"""``spikeball bench control``: random strikes from the ready pose, planned, checked and flown.
+"""``spikeball bench control``: random strikes from the ready pose, planned in joint space and flown.
 
 Strike states are drawn with a fixed seed from the hitting zone of one robot. Each is planned
-from the ready pose (`control.build_strike_trajectory`), checked (`control.compute_feasibility`)
-and, when feasible, flown in MuJoCo with the operational-space controller computing all four
-arms every 1 ms step (the other three hold their ready pose). At ``t_hit`` the paddle face
-(MuJoCo's site) is compared with the strike state.
+from the ready pose by `control.ArmPlanner.plan_strike` (inverse kinematics, joint-space
+profile, limit and inverse-dynamics checks) and, when feasible, flown in MuJoCo: every 1 ms step
+`control.PaddleTracker` turns the four arms' joint plans into paddle targets (the other three
+arms hold their ready pose) and the operational-space controller computes all four arms. At
+``t_hit`` the paddle face (MuJoCo's site; the back face when the plan strikes with it) is
+compared with the strike state.
 """
 
 from __future__ import annotations
@@ -54,9 +56,27 @@ class BenchControl:
     """Arrival tolerance on the paddle velocity [m/s]."""
 
 
-def _sample_strikes(cmd: BenchControl, cfg, rng: np.random.Generator):
-    from control import StrikeGoal
+@dataclass(frozen=True, kw_only=True)
+class Strike:
+    """One drawn strike state."""
 
+    pos: np.ndarray
+    """Face centre at contact [m]."""
+    normal: np.ndarray
+    """Unit face normal at contact."""
+    speed: float
+    """Paddle speed along the normal [m/s]."""
+    t_hit: float
+    """Time from the start to contact [s]."""
+
+    @property
+    def vel(self) -> np.ndarray:
+        """Paddle velocity at contact [m/s]."""
+        return self.speed * self.normal
+
+
+def sample_strikes(cmd: BenchControl, cfg, rng: np.random.Generator) -> list[Strike]:
+    """The benchmark's strike states, drawn from `rng`."""
     base = np.array([*cfg.bases[cmd.robot], 0.0])
     yaw = cfg.base_yaw(cmd.robot)
     net = np.array([0.0, 0.0, cfg.net.height])
@@ -77,7 +97,7 @@ def _sample_strikes(cmd: BenchControl, cfg, rng: np.random.Generator):
         sin_t = math.sqrt(1.0 - cos_t**2)
         normal = cos_t * axis + sin_t * (math.cos(phi) * u + math.sin(phi) * w)
         strikes.append(
-            StrikeGoal(
+            Strike(
                 pos=pos, normal=normal, speed=rng.uniform(0.0, cmd.max_speed),
                 t_hit=rng.uniform(cmd.min_time, cmd.max_time),
             )
@@ -89,64 +109,81 @@ def run_bench_control(cmd: BenchControl) -> int:
     """Plan, check and fly `cmd.strikes` random strikes; print the figures and one JSON line."""
     from control import (
         ArenaKinematics,
+        ArmPlanner,
         OperationalSpaceController,
-        PaddleState,
-        build_strike_plan,
+        PaddleTracker,
+        PlanFailure,
     )
     from sim import Physics, paddle_site_name
-    from sim.constants import check_robot
+    from sim.constants import NUM_ROBOTS, check_robot
 
     check_robot(cmd.robot)
     physics = Physics()
     m, d = physics.model, physics.data
     kin = ArenaKinematics(m, physics.cfg)
     osc = OperationalSpaceController(kin)
+    planner = ArmPlanner(kin)
+    tracker = PaddleTracker(kin)
     dt = m.opt.timestep
     site = m.site(paddle_site_name(cmd.robot)).id
     r = cmd.robot
-    ready_pos, ready_rot = kin.compute_paddle_transform(r, kin.ready_q)
-    ready = PaddleState(pos=ready_pos, rot=ready_rot)
-    strikes = _sample_strikes(cmd, physics.cfg, np.random.default_rng(cmd.seed))
+    thickness = physics.cfg.paddle.thickness
+    strikes = sample_strikes(cmd, physics.cfg, np.random.default_rng(cmd.seed))
+    ready, zero = kin.ready_q.copy(), np.zeros(7)
+    holds = [
+        planner.plan_move(i, ready, zero, now=0.0, q_goal=ready)
+        for i in range(NUM_ROBOTS)
+        if i != r
+    ]
 
-    plan_times, feasible, errors, step_costs, reasons = [], [], [], [], {}
+    plan_times, errors, reasons = [], [], {}
+    track_costs, osc_costs, both_costs = [], [], []
     vel6 = np.zeros(6)
+    n_feasible = 0
     for strike in strikes:
         start = time.perf_counter()
-        traj, verdict = build_strike_plan(kin, r, kin.ready_q, ready, strike, ready)
+        plan = planner.plan_strike(
+            r, ready, zero, now=0.0, t_hit=strike.t_hit, face_pos=strike.pos,
+            normal=strike.normal, paddle_speed=strike.speed,
+        )  # fmt: skip
         plan_times.append(time.perf_counter() - start)
-        if not verdict.feasible:
-            key = verdict.reason.split(" at ")[0].split(" (")[0]
+        if isinstance(plan, PlanFailure):
+            words = plan.reason.split()
+            # "too fast: joint 2 speed ..." -> "too fast: joint 2 speed"; else up to a figure.
+            key = " ".join(words[:5]) if words[:2] == ["too", "fast:"] else plan.reason
+            key = key.split(" needs")[0].split(":")[0] if words[:2] != ["too", "fast:"] else key
             reasons[key] = reasons.get(key, 0) + 1
             continue
-        feasible.append(strike)
+        n_feasible += 1
         physics.reset()
         physics.set_ball((0.0, 0.0, 1.0))
         targets = osc.build_targets()
-        n_hit = int(round(strike.t_hit / dt))
-        pos, rot, vel, acc = traj.sample(np.arange(n_hit + 1) * dt)
-        for k in range(n_hit):
-            targets.pos[r], targets.rot[r], targets.vel[r], targets.acc[r] = (
-                pos[k],
-                rot[k],
-                vel[k],
-                acc[k],
-            )
+        plans = [plan, *holds]
+
+        def control(plans=plans, targets=targets):
             t0 = time.perf_counter()
+            tracker.update_targets(plans, d.time, targets)
+            t1 = time.perf_counter()
             tau = osc.update_from_physics(physics, targets)
-            step_costs.append(time.perf_counter() - t0)
-            physics.set_torques(tau)
-            physics.step(1)
+            t2 = time.perf_counter()
+            track_costs.append(t1 - t0)
+            osc_costs.append(t2 - t1)
+            both_costs.append(t2 - t0)
+            return tau
+
+        physics.step(int(round(strike.t_hit / dt)), control=control)
         mujoco.mj_forward(m, d)
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, vel6, 0)
-        p = d.site_xpos[site]
-        normal = d.site_xmat[site].reshape(3, 3)[:, 2]
-        rel = rot[n_hit].T @ d.site_xmat[site].reshape(3, 3)
+        rot = d.site_xmat[site].reshape(3, 3)
+        # The face the plan strikes with: the site's (+z) or the back face (-z).
+        side = 1.0 if rot[:, 2] @ strike.normal >= 0 else -1.0
+        face = d.site_xpos[site] - (0.0 if side > 0 else thickness) * rot[:, 2]
         errors.append(
             (
-                float(np.linalg.norm(p - strike.pos)),
-                math.degrees(math.acos(float(np.clip(normal @ strike.normal, -1.0, 1.0)))),
+                float(np.linalg.norm(face - strike.pos)),
+                math.degrees(math.acos(float(np.clip(side * rot[:, 2] @ strike.normal, -1, 1)))),
                 float(np.linalg.norm(vel6[3:] - strike.vel)),
-                math.degrees(math.acos(float(np.clip((np.trace(rel) - 1) / 2, -1.0, 1.0)))),
+                float(np.linalg.norm(vel6[:3])),
             )
         )
     err = np.array(errors).reshape(-1, 4)
@@ -155,19 +192,25 @@ def run_bench_control(cmd: BenchControl) -> int:
         & (err[:, 1] <= cmd.angle_tolerance)
         & (err[:, 2] <= cmd.speed_tolerance)
     )
-    costs = np.array(step_costs) * 1e6
-    n_feasible = len(feasible)
     share_feasible = n_feasible / cmd.strikes
     share_arrive = float(ok.mean()) if n_feasible else 0.0
     med = np.median(err, axis=0) if n_feasible else np.full(4, np.nan)
     p95 = np.percentile(err, 95, axis=0) if n_feasible else np.full(4, np.nan)
-    cost_med = float(np.median(costs)) if costs.size else math.nan
-    cost_p95 = float(np.percentile(costs, 95)) if costs.size else math.nan
+    costs = {
+        name: np.array(values) * 1e6
+        for name, values in (("tracker", track_costs), ("osc", osc_costs), ("both", both_costs))
+    }
+    stat = {
+        name: (float(np.median(c)), float(np.percentile(c, 95))) if c.size else (math.nan,) * 2
+        for name, c in costs.items()
+    }
+    plan_ms = np.array(plan_times) * 1e3
     print(
         f"strikes: {cmd.strikes} (seed {cmd.seed}, robot {r}), control 1 kHz on a {dt * 1e3:g} ms physics step"
     )
     print(
-        f"planner: {n_feasible} feasible ({share_feasible:.1%}), median planning time {np.median(plan_times) * 1e3:.1f} ms"
+        f"planner: {n_feasible} feasible ({share_feasible:.1%}); planning time median "
+        f"{np.median(plan_ms):.2f} ms, p95 {np.percentile(plan_ms, 95):.2f} ms, max {plan_ms.max():.2f} ms"
     )
     for reason, count in sorted(reasons.items(), key=lambda kv: -kv[1]):
         print(f"  infeasible: {count:3d} x {reason}")
@@ -176,28 +219,39 @@ def run_bench_control(cmd: BenchControl) -> int:
         f"{cmd.speed_tolerance:g} m/s: {int(ok.sum())} of {n_feasible} feasible ({share_arrive:.1%})"
     )
     print(f"position error [mm]:   median {med[0] * 1e3:6.2f}   p95 {p95[0] * 1e3:6.2f}")
-    print(
-        f"normal error [deg]:    median {med[1]:6.2f}   p95 {p95[1]:6.2f}   (full rotation: {med[3]:.2f} / {p95[3]:.2f})"
-    )
+    print(f"normal error [deg]:    median {med[1]:6.2f}   p95 {p95[1]:6.2f}")
     print(f"velocity error [m/s]:  median {med[2]:6.3f}   p95 {p95[2]:6.3f}")
-    print(
-        f"controller cost, all four arms: median {cost_med:.1f} us/step, p95 {cost_p95:.1f} us ({costs.size} steps)"
-    )
+    print(f"angular speed at contact [rad/s]: median {med[3]:.2f}   p95 {p95[3]:.2f}")
+    for name, label in (
+        ("tracker", "PaddleTracker"),
+        ("osc", "OSC"),
+        ("both", "tracker + OSC"),
+    ):
+        print(
+            f"cost per step, all four arms, {label}: median {stat[name][0]:.1f} us, p95 {stat[name][1]:.1f} us"
+        )
     summary = {
         "bench": "control",
+        "planner": "joint-space",
         "strikes": cmd.strikes,
         "seed": cmd.seed,
         "feasible_share": round(share_feasible, 4),
         "arrive_share": round(share_arrive, 4),
+        "plan_ms_median": round(float(np.median(plan_ms)), 3),
+        "plan_ms_p95": round(float(np.percentile(plan_ms, 95)), 3),
         "pos_err_median_m": round(float(med[0]), 5),
         "pos_err_p95_m": round(float(p95[0]), 5),
         "angle_err_median_deg": round(float(med[1]), 3),
         "angle_err_p95_deg": round(float(p95[1]), 3),
         "vel_err_median_mps": round(float(med[2]), 4),
         "vel_err_p95_mps": round(float(p95[2]), 4),
-        "us_per_step_4_arms": round(cost_med, 2),
-        "us_per_step_4_arms_p95": round(cost_p95, 2),
+        "angvel_median_radps": round(float(med[3]), 3),
+        "us_per_step_tracker": round(stat["tracker"][0], 2),
+        "us_per_step_osc": round(stat["osc"][0], 2),
+        "us_per_step_4_arms": round(stat["both"][0], 2),
+        "us_per_step_4_arms_p95": round(stat["both"][1], 2),
         "control_rate_hz": round(1.0 / dt),
+        "infeasible": reasons,
     }
     print(json.dumps(summary))
     return 0

@@ -1,0 +1,388 @@
+"""Joint-space strike planning: inverse kinematics at the contact, ramp-cruise-ramp profiles.
+
+A strike (`ArmPlanner.plan_strike`) is planned in four steps:
+
+1. Strike pose: inverse kinematics of the face centre and normal (`control.ik`), roll free, from
+   several seeds and on either side of the disk (both faces are the same geom); candidates are
+   ranked by the time their joint travel takes at the speed limits.
+2. Joint velocity at contact: ``dq = dq_r + J_W^+ ([s n; 0] - J dq_r)`` with the speed-weighted
+   pseudo-inverse ``J_W^+ = W^-1 J^T (J W^-1 J^T)^-1``, ``W = diag(1/v_max^2)``, and ``dq_r`` the
+   mean approach velocity (the one free direction of the 7-joint arm is spent on matching it).
+3. Approach from ``(q0, dq0)`` to ``(q_hit, dq_hit)``: the ramp-cruise-ramp profile
+   (`control.joint_plan`) within the speed and acceleration budgets; follow-through: a smoothstep
+   deceleration to rest; return: a rest-to-rest move to the ready pose.
+4. Check every `ArmPlanConfig.check_dt` along the whole plan: joint position limits (with margin),
+   speed limits and the torque limits by inverse dynamics (Pinocchio RNEA, gravity as the
+   kinematics has it). The first candidate passing wins; else a `PlanFailure` says why the best
+   one failed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from control.ik import IkConfig, compute_pose_ik, compute_seeds
+from control.joint_plan import (
+    JointPlan,
+    build_joint_plan,
+    compute_quintic,
+    compute_ramp_pieces,
+    compute_ramp_profile,
+)
+from control.kinematics import NQ, ArenaKinematics
+from control.paddle_tracker import PaddleTracker  # noqa: F401 - part of this module's API.
+from sim.config import PaddleConfig
+from sim.constants import check_robot
+
+_ACC = (45.0, 22.5, 30.0, 37.5, 45.0, 60.0, 60.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArmPlanConfig:
+    """Margins, budgets and durations of the joint-space planner."""
+
+    ik: IkConfig = field(default_factory=IkConfig)
+    """Inverse kinematics of the strike pose."""
+    two_sided: bool = True
+    """Strike with either face of the disk (the same geom), whichever needs less travel."""
+    paddle_thickness: float = PaddleConfig().thickness
+    """Disk thickness, to place the back face [m] (`sim.PaddleConfig.thickness`)."""
+    max_pos_residual: float = 2e-3
+    """Largest inverse-kinematics position error of an accepted strike pose [m]."""
+    max_angle_residual: float = 0.02
+    """Largest inverse-kinematics normal error of an accepted strike pose [rad]."""
+    max_vel_residual: float = 0.02
+    """Largest error of the contact joint velocity's paddle twist [m/s, rad/s]."""
+    max_tilt_rate: float = 2.0
+    """Largest angular velocity of the face normal at contact [rad/s], used only when the
+    joint speeds need it (the normal turns ~0.3 deg in a 3 ms contact at 2 rad/s). The spin
+    about the normal is always free: it does not move the face centre."""
+    speed_margin: float = 0.9
+    """Planned joint speeds stay below this fraction of the speed limits."""
+    acc_limits: tuple[float, ...] = _ACC
+    """Joint acceleration budget of strikes, joints 1-7 [rad/s^2]: three times the Panda
+    datasheet's; the torque check (inverse dynamics) is what bounds the arm."""
+    torque_margin: float = 0.85
+    """Inverse-dynamics torques stay below this fraction of the torque limits (the rest is
+    left to feedback)."""
+    limit_margin: float = 0.05
+    """The plan stays this far inside the joint position limits [rad]."""
+    min_lead_time: float = 0.1
+    """Shortest time from now to contact [s]."""
+    follow_min: float = 0.15
+    """Shortest follow-through (deceleration after contact) [s]."""
+    follow_max: float = 0.5
+    """Longest follow-through [s]."""
+    follow_acc_fraction: float = 0.6
+    """Fraction of the acceleration budget used to decelerate after contact."""
+    move_speed_fraction: float = 0.6
+    """Fraction of the speed limits used by moves (return to ready, anticipation)."""
+    move_acc_fraction: float = 0.4
+    """Fraction of the acceleration budget used by moves."""
+    min_move_time: float = 0.2
+    """Shortest move [s]."""
+    check_dt: float = 0.02
+    """Spacing of the limit checks along a plan [s]."""
+    max_candidates: int = 3
+    """Strike poses (best first) tried before giving up."""
+
+    def __post_init__(self) -> None:
+        if len(self.acc_limits) != NQ or not all(a > 0 for a in self.acc_limits):
+            raise ValueError(f"`acc_limits` must be {NQ} values > 0, got {self.acc_limits!r}")
+        for name in ("speed_margin", "torque_margin", "follow_acc_fraction"):
+            if not 0 < getattr(self, name) <= 1:
+                raise ValueError(f"`{name}` must be in (0, 1], got {getattr(self, name)!r}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanFailure:
+    """An explicit "cannot do this strike", with the reason."""
+
+    reason: str
+    """Why (names the joint and the figure when a limit is the cause)."""
+
+
+def _vector(name: str, value, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (size,) or not np.isfinite(arr).all():
+        raise ValueError(f"`{name}` must be {size} finite numbers, got {value!r}")
+    return arr
+
+
+def _scalar(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"`{name}` must be a finite number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"`{name}` must be a finite number, got {value!r}")
+    return float(value)
+
+
+class ArmPlanner:
+    """Plans strikes and moves of the four arms in joint space (see the module docstring)."""
+
+    def __init__(self, kin: ArenaKinematics, cfg: ArmPlanConfig | None = None) -> None:
+        self.kin = kin
+        self.cfg = cfg = cfg or ArmPlanConfig()
+        self._lo = kin.lower + cfg.limit_margin
+        self._hi = kin.upper - cfg.limit_margin
+        self._speed = kin.speed_limits * cfg.speed_margin
+        self._acc = np.asarray(cfg.acc_limits, dtype=float)
+        self._w_inv = kin.speed_limits**2
+
+    # --- inverse kinematics ------------------------------------------------------------------
+    def _solve_poses(self, robot: int, face_pos, normal, q_ref) -> list[tuple]:
+        """Converged strike poses ``(cost, q, side)``, least joint travel time first."""
+        cfg, kin = self.cfg, self.kin
+        out = []
+        for side in (1.0, -1.0) if cfg.two_sided else (1.0,):
+            pos = face_pos if side > 0 else face_pos - cfg.paddle_thickness * normal
+            for seed in compute_seeds(kin, robot, pos, q_ref)[:2]:
+                q, pos_err, angle = compute_pose_ik(
+                    kin, robot, pos, side * normal, seed, q_ref=q_ref, cfg=cfg.ik
+                )
+                if pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual:
+                    cost = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
+                    if all(np.abs(q - other).max() > 1e-3 for _, other, _ in out):
+                        out.append((cost, q, side))
+        out.sort(key=lambda c: c[0])
+        return out
+
+    def compute_ik(self, robot: int, face_pos, normal, q_seed) -> tuple[np.ndarray, float]:
+        """Joints (7,) [rad] putting `robot`'s face centre at `face_pos` [m] with normal `normal`.
+
+        Returns the best solution and its residual ``sqrt(|dp|^2 + (angle_weight * angle)^2)``
+        [m]; with `ArmPlanConfig.two_sided` the back face may be the one placed.
+        """
+        check_robot(robot)
+        face_pos = _vector("face_pos", face_pos, 3)
+        normal = self._unit(normal)
+        q_seed = _vector("q_seed", q_seed, NQ)
+        best = None
+        for side in (1.0, -1.0) if self.cfg.two_sided else (1.0,):
+            pos = face_pos if side > 0 else face_pos - self.cfg.paddle_thickness * normal
+            for seed in compute_seeds(self.kin, robot, pos, q_seed)[:2]:
+                q, pos_err, angle = compute_pose_ik(
+                    self.kin, robot, pos, side * normal, seed, q_ref=q_seed, cfg=self.cfg.ik
+                )
+                res = math.hypot(pos_err, self.cfg.ik.angle_weight * angle)
+                travel = float(np.max(np.abs(q - q_seed) / self.kin.speed_limits))
+                if best is None or (round(res, 4), travel) < (round(best[1], 4), best[2]):
+                    best = (q, res, travel)
+        assert best is not None
+        return best[0], best[1]
+
+    @staticmethod
+    def _unit(normal) -> np.ndarray:
+        n = _vector("normal", normal, 3)
+        norm = float(np.linalg.norm(n))
+        if norm < 1e-6:
+            raise ValueError(f"`normal` must be a non-zero vector, got {normal!r}")
+        return n / norm
+
+    # --- strikes -----------------------------------------------------------------------------
+    def plan_strike(
+        self,
+        robot: int,
+        q0,
+        dq0,
+        *,
+        now: float,
+        t_hit: float,
+        face_pos,
+        normal,
+        paddle_speed: float,
+        ready_q=None,
+    ) -> JointPlan | PlanFailure:
+        """Approach, contact at `t_hit`, follow-through and return to `ready_q` (default: ready).
+
+        At `t_hit` [s] the face centre is at `face_pos` [m], the face normal along `normal`, the
+        paddle moving at ``paddle_speed * normal`` [m/s] without angular velocity.
+
+        Raises:
+            ValueError: unknown robot or non-finite input (before anything else happens).
+        """
+        check_robot(robot)
+        q0, dq0 = _vector("q0", q0, NQ), _vector("dq0", dq0, NQ)
+        now, t_hit = _scalar("now", now), _scalar("t_hit", t_hit)
+        face_pos, normal = _vector("face_pos", face_pos, 3), self._unit(normal)
+        speed = _scalar("paddle_speed", paddle_speed)
+        ready = self.kin.ready_q if ready_q is None else _vector("ready_q", ready_q, NQ)
+        cfg, kin = self.cfg, self.kin
+        lead = t_hit - now
+        if lead < cfg.min_lead_time:
+            return PlanFailure(
+                reason=f"too soon: contact in {lead * 1e3:.0f} ms < {cfg.min_lead_time * 1e3:.0f} ms"
+            )
+        dist = float(np.linalg.norm(face_pos - kin.shoulders[robot]))
+        if dist > kin.reach:
+            return PlanFailure(
+                reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
+            )
+        poses = self._solve_poses(robot, face_pos, normal, q0)
+        if not poses:
+            return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
+        failure = None
+        for _, q_hit, side in poses[: cfg.max_candidates]:
+            result = self._strike_from_pose(
+                robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready
+            )
+            if isinstance(result, JointPlan):
+                return result
+            failure = failure or result
+        assert failure is not None
+        return failure
+
+    def _contact_velocities(self, robot: int, q_hit, normal, velocity, dq_ref) -> list:
+        """Joint velocities at contact giving the face centre `velocity` [m/s], least tilt first.
+
+        ``dq = dq_r + J_W^+ (b - A dq_r)`` for two task sets ``A``: the linear velocity plus a
+        still normal (spin about it free), and the linear velocity alone; then blends of the two
+        (every blend has the same linear velocity) while the normal's tilt rate stays within
+        `ArmPlanConfig.max_tilt_rate`.
+        """
+        cfg = self.cfg
+        jac = self.kin.compute_paddle_jacobian(robot, q_hit)
+        helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.8 else np.array([0.0, 1.0, 0.0])
+        t1 = np.cross(normal, helper)
+        t1 /= np.linalg.norm(t1)
+        tilt_rows = np.stack([t1, np.cross(normal, t1)]) @ jac[3:]  # (2, 7)
+        still = np.vstack([jac[:3], tilt_rows])
+        out = []
+        for a, b in ((still, np.r_[velocity, 0.0, 0.0]), (jac[:3], velocity)):
+            aw = a * self._w_inv
+            lam = np.linalg.solve(aw @ a.T + 1e-9 * np.eye(len(a)), b - a @ dq_ref)
+            out.append(dq_ref + aw.T @ lam)
+        dq_still, dq_free = out
+        if float(np.abs(still @ dq_still - np.r_[velocity, 0.0, 0.0]).max()) > cfg.max_vel_residual:
+            return []
+        tilt = float(np.linalg.norm(tilt_rows @ dq_free))
+        top = min(1.0, cfg.max_tilt_rate / tilt) if tilt > 1e-9 else 0.0
+        return [dq_still + x * (dq_free - dq_still) for x in np.linspace(0.0, top, 4)]
+
+    def _strike_from_pose(self, robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready):
+        lead = t_hit - now
+        candidates = self._contact_velocities(
+            robot, q_hit, side * normal, speed * normal, (q_hit - q0) / lead
+        )
+        if not candidates:
+            return PlanFailure(reason="singular strike pose")
+        for dq_hit in candidates:
+            profile = compute_ramp_profile(q0, dq0, q_hit, dq_hit, lead, self._speed, self._acc)
+            if profile.ratio <= 1.0:
+                break
+        else:
+            j = int(np.argmax(np.maximum(profile.speed_ratio, profile.acc_ratio)))
+            if profile.speed_ratio[j] >= profile.acc_ratio[j]:
+                need = profile.speed_ratio[j] * self._speed[j]
+                why = f"speed {need:.2f} rad/s > {self._speed[j]:.2f} rad/s"
+            else:
+                need = profile.acc_ratio[j] * self._acc[j]
+                why = f"acceleration {need:.1f} rad/s^2 > {self._acc[j]:.1f} rad/s^2"
+            return PlanFailure(reason=f"too fast: joint {j + 1} {why} in {lead:.2f} s")
+        pieces = compute_ramp_pieces(q0, dq0, q_hit, dq_hit, profile)
+        follow = self._follow_through(q_hit, dq_hit)
+        if isinstance(follow, PlanFailure):
+            return follow
+        t_f, q_f = follow
+        zero = np.zeros(NQ)
+        pieces.append((t_f, compute_quintic(q_hit, dq_hit, zero, q_f, zero, zero, t_f)))
+        ret = compute_ramp_profile(
+            q_f, zero, ready, zero, self._move_time(q_f, zero, ready), *self._move_budget()
+        )
+        pieces.extend(compute_ramp_pieces(q_f, zero, ready, zero, ret))
+        plan = build_joint_plan(robot, now, pieces, t_hit=t_hit)
+        why = self._check(plan)
+        return PlanFailure(reason=why) if why else plan
+
+    def _follow_through(self, q_hit, dq_hit) -> tuple[float, np.ndarray] | PlanFailure:
+        """Deceleration time [s] and stop joints: ``q_f = q_hit + dq_hit t_f / 2``."""
+        cfg = self.cfg
+        acc = self._acc * cfg.follow_acc_fraction
+        t_f = float(np.clip(np.max(1.5 * np.abs(dq_hit) / acc), cfg.follow_min, cfg.follow_max))
+        q_f = q_hit + 0.5 * t_f * dq_hit
+        over = np.maximum(q_f - self._hi, 0.0) + np.maximum(self._lo - q_f, 0.0)
+        if over.max() > 0:
+            room = np.where(dq_hit > 0, self._hi - q_hit, q_hit - self._lo)
+            speed = np.maximum(np.abs(dq_hit), 1e-9)
+            t_f = float(np.min(np.where(over > 0, 2.0 * np.maximum(room, 0.0) / speed, np.inf)))
+            need = 1.5 * np.abs(dq_hit) / max(t_f, 1e-9)
+            j = int(np.argmax(need / self._acc))
+            if need[j] > self._acc[j] or t_f < 1e-3:
+                return PlanFailure(reason=f"follow-through runs joint {j + 1} into its limit")
+            q_f = np.clip(q_hit + 0.5 * t_f * dq_hit, self._lo, self._hi)
+        return t_f, q_f
+
+    # --- moves -------------------------------------------------------------------------------
+    def _move_budget(self) -> tuple[np.ndarray, np.ndarray]:
+        cfg = self.cfg
+        return (
+            self.kin.speed_limits * cfg.move_speed_fraction,
+            self._acc * cfg.move_acc_fraction,
+        )
+
+    def _move_time(self, q0, dq0, q_goal) -> float:
+        """Shortest duration (to ~10 %) of a move within the move budget [s]."""
+        speed, acc = self._move_budget()
+        d = np.abs(q_goal - q0) + 0.5 * dq0**2 / acc
+        # Symmetric ramps at the best cruise speed: T = D / vc + 1.5 vc / a.
+        vc = np.minimum(speed, np.sqrt(d * acc / 1.5))
+        t = float(np.max(np.where(d > 1e-9, d / np.maximum(vc, 1e-9) + 1.5 * vc / acc, 0.0)))
+        t = max(t, self.cfg.min_move_time)
+        for _ in range(20):
+            if compute_ramp_profile(q0, dq0, q_goal, np.zeros(NQ), t, speed, acc).ratio <= 1.0:
+                break
+            t *= 1.1
+        return t
+
+    def plan_move(
+        self, robot: int, q0, dq0, *, now: float, q_goal, duration: float | None = None
+    ) -> JointPlan:
+        """A smooth move from (`q0`, `dq0`) at `now` [s] to rest at `q_goal` [rad].
+
+        `duration` [s] defaults to the shortest one within the move budget
+        (`ArmPlanConfig.move_speed_fraction`, `move_acc_fraction`); `q_goal` is clipped into the
+        joint limits (with margin).
+        """
+        check_robot(robot)
+        q0, dq0 = _vector("q0", q0, NQ), _vector("dq0", dq0, NQ)
+        now = _scalar("now", now)
+        q_goal = np.clip(_vector("q_goal", q_goal, NQ), self._lo, self._hi)
+        if duration is None:
+            duration = self._move_time(q0, dq0, q_goal)
+        elif _scalar("duration", duration) <= 0:
+            raise ValueError(f"`duration` must be > 0, got {duration!r}")
+        profile = compute_ramp_profile(
+            q0, dq0, q_goal, np.zeros(NQ), float(duration), *self._move_budget()
+        )
+        return build_joint_plan(robot, now, compute_ramp_pieces(q0, dq0, q_goal, 0 * q0, profile))
+
+    # --- checks ------------------------------------------------------------------------------
+    def _check(self, plan: JointPlan) -> str:
+        """Why `plan` breaks a limit somewhere ("" when it does not)."""
+        kin, cfg = self.kin, self.cfg
+        times = np.arange(plan.t_start, plan.t_end + 1e-9, cfg.check_dt)
+        if plan.t_hit is not None:
+            times = np.sort(np.append(times, plan.t_hit))
+        q, dq, ddq = plan.sample_many(times)
+        low, high = q < self._lo - 1e-9, q > self._hi + 1e-9
+        if low.any() or high.any():
+            k, j = np.argwhere(low | high)[0]
+            return f"joint {j + 1} leaves its limits at t = {times[k] - plan.t_start:.2f} s"
+        ratio = np.abs(dq) / kin.speed_limits
+        k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        if ratio[k, j] > cfg.speed_margin + 1e-6:
+            return f"joint {j + 1} at {ratio[k, j]:.0%} of its speed limit"
+        limit = kin.torque_limits * cfg.torque_margin
+        for k in range(times.size):
+            tau = kin.compute_inverse_dynamics(plan.robot, q[k], dq[k], ddq[k])
+            over = np.abs(tau) / limit
+            j = int(np.argmax(over))
+            if over[j] > 1.0:
+                return (
+                    f"joint {j + 1} needs {abs(tau[j]):.1f} N m > {limit[j]:.1f} N m "
+                    f"at t = {times[k] - plan.t_start:.2f} s"
+                )
+        return ""

@@ -1,0 +1,163 @@
+"""Inverse kinematics of a strike pose: paddle face centre and face normal, roll free.
+
+Damped least squares on position and normal, with the redundant directions (roll about the
+normal, elbow) spent on a secondary objective in the null space::
+
+    A   = [J_p; -[n]x J_w]                    (6, 7), rank 5: d n / dq = (J_w columns) x n
+    e   = [p* - p(q); n* - n(q)]
+    dq  = s + A^T (A A^T + lambda I)^-1 (e - A s)
+    s   = k W (q_ref - q) + limit push
+
+``W`` weighs each joint by the inverse square of its speed limit, raised for the joint with the
+longest travel time (so the pose is near `q_ref` in *time*: a min-max of the joints' travel
+times, which is what bounds a fast approach), and joints inside `IkConfig.limit_zone` of a limit
+are pushed back. Several seeds are tried by the caller; the best converged one wins.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from control.kinematics import NQ, ArenaKinematics
+
+try:  # The gufunc behind np.linalg.solve without its ~3 us of Python checks per call.
+    from numpy.linalg._umath_linalg import solve1 as _solve
+except ImportError:  # pragma: no cover - numpy layout change
+    _solve = np.linalg.solve
+
+
+@dataclass(frozen=True, kw_only=True)
+class IkConfig:
+    """Tolerances and gains of the strike inverse kinematics."""
+
+    iterations: int = 40
+    """Largest number of iterations per seed."""
+    pos_tolerance: float = 1e-4
+    """Position error below which a seed has converged [m]."""
+    angle_tolerance: float = 1e-3
+    """Normal error below which a seed has converged [rad]."""
+    damping: float = 1e-4
+    """Least-squares damping ``lambda`` [m^2]."""
+    max_step: float = 0.4
+    """Largest joint change per iteration [rad]."""
+    null_gain: float = 0.3
+    """Fraction of the secondary objective applied per iteration."""
+    limit_margin: float = 0.1
+    """Solutions stay this far inside the joint position limits [rad]."""
+    limit_zone: float = 0.35
+    """Joints closer than this to a limit are pushed back in the null space [rad]."""
+    limit_weight: float = 2.0
+    """Weight of the limit push against the travel term."""
+    settle_iterations: int = 6
+    """Extra iterations after convergence, to let the null-space objective settle."""
+    minmax_gain: float = 16
+    """Extra pull on the joint with the longest travel time (approximates a min-max of the
+    joints' travel times) [1]."""
+    angle_weight: float = 0.1
+    """Lever that turns the normal's angle error into the residual's length [m/rad]."""
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (``np.cross`` costs ~40 us of checks)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+
+
+def _tangent_basis(n: np.ndarray) -> np.ndarray:
+    """Two unit vectors (rows) orthogonal to unit `n` and to each other, shape (2, 3)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.8 else np.array([0.0, 1.0, 0.0])
+    t1 = _cross(n, helper)
+    t1 /= math.sqrt(t1 @ t1)
+    return np.stack([t1, _cross(n, t1)])
+
+
+def _normal_error(n: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
+    """Rotation vector taking `n` onto `goal` (angle * axis), and the angle [rad]."""
+    axis = _cross(n, goal)
+    sin = math.sqrt(axis @ axis)
+    angle = math.atan2(sin, float(n @ goal))
+    if sin < 1e-12:
+        if angle < 1e-6:
+            return np.zeros(3), 0.0
+        axis = _tangent_basis(n)[0]  # Antiparallel: any axis orthogonal to n.
+        return axis * angle, angle
+    return axis * (angle / sin), angle
+
+
+def compute_pose_ik(
+    kin: ArenaKinematics,
+    robot: int,
+    face_pos: np.ndarray,
+    normal: np.ndarray,
+    q_seed: np.ndarray,
+    *,
+    q_ref: np.ndarray,
+    cfg: IkConfig,
+) -> tuple[np.ndarray, float, float]:
+    """One seed's solution: joints (7,) [rad], position error [m] and normal error [rad].
+
+    Inputs are trusted (checked by the caller): `face_pos` (3,) [m], unit `normal` (3,),
+    `q_seed` and `q_ref` (7,) [rad].
+    """
+    lo, hi = kin.lower + cfg.limit_margin, kin.upper - cfg.limit_margin
+    zone_lo, zone_hi = kin.lower + cfg.limit_zone, kin.upper - cfg.limit_zone
+    inv_speed = 1.0 / kin.speed_limits
+    weight = (kin.speed_limits.min() * inv_speed) ** 2 * (cfg.null_gain / (1.0 + cfg.minmax_gain))
+    q = np.clip(q_seed, lo, hi)
+    damp = cfg.damping * np.eye(6)
+    a = np.empty((6, NQ))
+    e = np.empty(6)
+    tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
+    settle = 0
+    for _ in range(cfg.iterations):
+        p, rot = kin.compute_paddle_transform(robot, q)
+        jac = kin.compute_paddle_jacobian(robot, q)
+        n0, n1, n2 = rot[:, 2]
+        np.subtract(face_pos, p, out=e[:3])
+        np.subtract(normal, rot[:, 2], out=e[3:])
+        if e[:3] @ e[:3] < tol_pos and e[3:] @ e[3:] < tol_n:
+            settle += 1
+            if settle > cfg.settle_iterations:
+                break
+        # d n / dq = (J_w columns) x n = -[n]x J_w.
+        a[:3] = jac[:3]
+        np.matmul(np.array(((0.0, n2, -n1), (-n2, 0.0, n0), (n1, -n0, 0.0))), jac[3:], out=a[3:])
+        push = np.maximum(zone_lo - q, 0.0)
+        push -= np.maximum(q - zone_hi, 0.0)
+        r = np.abs(q - q_ref) * inv_speed
+        r /= r.max() + 1e-9
+        secondary = weight * (1.0 + cfg.minmax_gain * r**4) * (q_ref - q)
+        secondary += (cfg.null_gain * cfg.limit_weight) * push
+        # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
+        step = secondary + a.T @ _solve(a @ a.T + damp, e - a @ secondary)
+        biggest = float(np.abs(step).max())
+        if biggest > cfg.max_step:
+            step *= cfg.max_step / biggest
+        q = np.clip(q + step, lo, hi)
+    p, rot = kin.compute_paddle_transform(robot, q)
+    return q, float(np.linalg.norm(face_pos - p)), _normal_error(rot[:, 2], normal)[1]
+
+
+def compute_seeds(kin: ArenaKinematics, robot: int, face_pos: np.ndarray, q0: np.ndarray) -> list:
+    """Seeds for `compute_pose_ik`: the current joints, the same turned toward the target about
+    the base axis (joint 1), and the ready pose turned likewise."""
+    shoulder = kin.shoulders[robot]
+    p0, _ = kin.compute_paddle_transform(robot, q0)
+    turn = math.atan2(face_pos[1] - shoulder[1], face_pos[0] - shoulder[0]) - math.atan2(
+        p0[1] - shoulder[1], p0[0] - shoulder[0]
+    )
+    turn = (turn + math.pi) % (2 * math.pi) - math.pi
+    turned = q0.copy()
+    turned[0] += turn
+    ready = kin.ready_q.copy()
+    p_ready, _ = kin.compute_paddle_transform(robot, ready)
+    ready[0] += (
+        math.atan2(face_pos[1] - shoulder[1], face_pos[0] - shoulder[0])
+        - math.atan2(p_ready[1] - shoulder[1], p_ready[0] - shoulder[0])
+        + math.pi
+    ) % (2 * math.pi) - math.pi
+    return [q0, turned, ready]

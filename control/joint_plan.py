@@ -1,0 +1,210 @@
+"""Joint-space reference of one arm: piecewise quintic polynomials in time, and how to build them.
+
+A `JointPlan` is a list of knots ``t_0 < t_1 < ... < t_K`` and on each interval one quintic per
+joint, ``q(t) = sum_i c_i (t - t_k)^i``, joined with continuous position, velocity and
+acceleration. Pieces are quintic Hermite segments between boundary states ``(q, dq, ddq)``.
+
+The building block of a motion is the *ramp-cruise-ramp* profile (`compute_ramp_profile`): the
+joint velocity goes from ``v0`` to a cruise velocity ``vc`` along a cubic smoothstep over ``Ta``,
+holds ``vc``, then goes to ``v1`` over ``Tb`` (acceleration zero at every knot, peak
+``1.5 |dv| / T_ramp``). With the displacement ``D`` fixed::
+
+    D = v0 Ta/2 + vc (T - Ta/2 - Tb/2) + v1 Tb/2
+
+so ``vc`` is linear in ``D``; the ramp lengths (shared by all joints, so the knots are common) are
+picked from a grid to keep every joint within its speed and acceleration budget.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from control.kinematics import NQ
+
+_RAMP_FRACTIONS = np.array([0.06, 0.09, 0.13, 0.18, 0.24, 0.31, 0.4, 0.5])
+_DERIV1 = np.arange(1, 6, dtype=float)
+_DERIV2 = np.arange(2, 6, dtype=float) * np.arange(1, 5, dtype=float)
+
+
+def compute_quintic(q0, v0, a0, q1, v1, a1, duration: float) -> np.ndarray:
+    """Coefficients (6, n) of the quintic from state (`q0`, `v0`, `a0`) to (`q1`, `v1`, `a1`).
+
+    ``q(s) = sum_i c[i] s^i`` for ``s`` in ``[0, duration]`` [s]; every argument has shape (n,).
+    """
+    q0, v0, a0, q1, v1, a1 = (np.asarray(x, dtype=float) for x in (q0, v0, a0, q1, v1, a1))
+    T = float(duration)
+    d = q1 - q0
+    return np.stack(
+        [
+            q0,
+            v0,
+            0.5 * a0,
+            (20 * d - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T**2) / (2 * T**3),
+            (-30 * d + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T**2) / (2 * T**4),
+            (12 * d - 6 * (v1 + v0) * T - (a0 - a1) * T**2) / (2 * T**5),
+        ]
+    )
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class JointPlan:
+    """Immutable joint-space reference of one arm (stored in match snapshots).
+
+    Before `t_start` the plan gives its start state; after `t_end` it holds its final ``q`` with
+    ``dq = ddq = 0`` (every plan ends at rest).
+    """
+
+    robot: int
+    """The arm (0-3)."""
+    t_start: float
+    """Start of the plan [s] (sim time)."""
+    t_hit: float | None
+    """Contact time for strikes [s], ``None`` for plain moves."""
+    t_end: float
+    """End of the plan [s]; after it the plan holds its final ``q`` at rest."""
+    knots: np.ndarray = field(repr=False)
+    """Piece boundaries, shape (K + 1,) [s] (``knots[0] == t_start``, ``knots[-1] == t_end``)."""
+    coeffs: np.ndarray = field(repr=False)
+    """Quintic coefficients of each piece in local time, shape (K, 6, 7) [rad, rad/s^i]."""
+
+    def __post_init__(self) -> None:
+        knots = np.array(self.knots, dtype=float)
+        coeffs = np.array(self.coeffs, dtype=float)
+        if knots.ndim != 1 or coeffs.shape != (knots.size - 1, 6, NQ) or knots.size < 2:
+            raise ValueError(f"bad plan shapes: knots {knots.shape}, coeffs {coeffs.shape}")
+        if not (np.isfinite(knots).all() and np.isfinite(coeffs).all()):
+            raise ValueError("plan knots and coefficients must be finite")
+        if np.any(np.diff(knots) < 0):
+            raise ValueError("plan knots must be non-decreasing")
+        # (K, 3, 6, 7): value, first and second derivative coefficients, for one product per sample.
+        stacked = np.zeros((coeffs.shape[0], 3, 6, NQ))
+        stacked[:, 0] = coeffs
+        stacked[:, 1, :5] = coeffs[:, 1:] * _DERIV1[:, None]
+        stacked[:, 2, :4] = coeffs[:, 2:] * _DERIV2[:, None]
+        final = np.zeros((3, NQ))
+        final[0] = stacked[-1, 0].T @ (float(knots[-1] - knots[-2]) ** np.arange(6))
+        for arr in (knots, coeffs, stacked, final):
+            arr.flags.writeable = False
+        object.__setattr__(self, "knots", knots)
+        object.__setattr__(self, "coeffs", coeffs)
+        object.__setattr__(self, "_stacked", stacked)
+        object.__setattr__(self, "_final", final)
+        object.__setattr__(self, "_knot_list", knots.tolist())
+
+    @property
+    def q_final(self) -> np.ndarray:
+        """Joint positions held after `t_end`, shape (7,) [rad]."""
+        return self._final[0].copy()  # type: ignore[attr-defined]
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reference joint positions [rad], velocities [rad/s] and accelerations [rad/s^2] at `t`."""
+        out = np.empty((3, NQ))
+        self.sample_into(t, out)
+        return out[0], out[1], out[2]
+
+    def sample_into(self, t: float, out: np.ndarray) -> None:
+        """Write ``(q, dq, ddq)`` at time `t` [s] into `out`, shape (3, 7) (no allocation)."""
+        knots = self._knot_list  # type: ignore[attr-defined]
+        if t >= knots[-1]:
+            out[:] = self._final  # type: ignore[attr-defined]
+            return
+        k = max(bisect.bisect_right(knots, t) - 1, 0)
+        s = max(t - knots[k], 0.0)
+        s2 = s * s
+        powers = np.array((1.0, s, s2, s2 * s, s2 * s2, s2 * s2 * s))
+        np.matmul(powers, self._stacked[k], out=out)  # type: ignore[attr-defined]
+
+    def sample_many(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`sample` at each of `times` (n,): arrays of shape (n, 7) each."""
+        out = np.empty((len(times), 3, NQ))
+        for i, t in enumerate(times):
+            self.sample_into(float(t), out[i])
+        return out[:, 0], out[:, 1], out[:, 2]
+
+
+def build_joint_plan(
+    robot: int, t_start: float, pieces: list[tuple[float, np.ndarray]], t_hit: float | None = None
+) -> JointPlan:
+    """A `JointPlan` from consecutive ``(duration [s], coefficients (6, 7))`` pieces."""
+    pieces = [(d, c) for d, c in pieces if d > 1e-9]
+    knots = t_start + np.concatenate([[0.0], np.cumsum([d for d, _ in pieces])])
+    return JointPlan(
+        robot=robot,
+        t_start=float(t_start),
+        t_hit=t_hit,
+        t_end=float(knots[-1]),
+        knots=knots,
+        coeffs=np.stack([c for _, c in pieces]),
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class RampProfile:
+    """A ramp-cruise-ramp motion of all joints over one duration."""
+
+    duration: float
+    """Total time [s]."""
+    ramp_in: float
+    """Length of the first ramp ``Ta`` [s]."""
+    ramp_out: float
+    """Length of the last ramp ``Tb`` [s]."""
+    cruise: np.ndarray
+    """Cruise velocity of each joint, shape (7,) [rad/s]."""
+    speed_ratio: np.ndarray
+    """Peak speed over its budget, per joint, shape (7,)."""
+    acc_ratio: np.ndarray
+    """Peak acceleration over its budget, per joint, shape (7,)."""
+
+    @property
+    def ratio(self) -> float:
+        """Largest of all speed and acceleration ratios (<= 1: within budget)."""
+        return float(max(self.speed_ratio.max(), self.acc_ratio.max()))
+
+
+def compute_ramp_profile(
+    q0, v0, q1, v1, duration: float, speed_max: np.ndarray, acc_max: np.ndarray
+) -> RampProfile:
+    """The ramp-cruise-ramp profile from (`q0`, `v0`) to (`q1`, `v1`) over `duration` [s].
+
+    Among the grid of ramp lengths whose every joint stays within `speed_max` [rad/s] and
+    `acc_max` [rad/s^2], the one with the lowest peak acceleration ratio (the smoothest); when none
+    does, the one with the lowest worst ratio.
+    """
+    T = float(duration)
+    fa, fb = np.meshgrid(_RAMP_FRACTIONS, _RAMP_FRACTIONS, indexing="ij")
+    keep = fa + fb <= 1.0 + 1e-9
+    ta, tb = (fa[keep] * T)[:, None], (fb[keep] * T)[:, None]  # (c, 1)
+    v0, v1 = np.asarray(v0, dtype=float), np.asarray(v1, dtype=float)
+    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
+    vc = (d - 0.5 * v0 * ta - 0.5 * v1 * tb) / (T - 0.5 * ta - 0.5 * tb)  # (c, 7)
+    speed = np.maximum(np.maximum(np.abs(v0), np.abs(v1)), np.abs(vc)) / speed_max
+    acc = 1.5 * np.maximum(np.abs(vc - v0) / ta, np.abs(v1 - vc) / tb) / acc_max
+    worst = np.maximum(speed.max(axis=1), acc.max(axis=1))
+    ok = worst <= 1.0
+    i = int(np.argmin(np.where(ok, acc.max(axis=1), np.inf))) if ok.any() else int(np.argmin(worst))
+    return RampProfile(
+        duration=T,
+        ramp_in=float(ta[i, 0]),
+        ramp_out=float(tb[i, 0]),
+        cruise=vc[i],
+        speed_ratio=speed[i],
+        acc_ratio=acc[i],
+    )
+
+
+def compute_ramp_pieces(q0, v0, q1, v1, profile: RampProfile) -> list[tuple[float, np.ndarray]]:
+    """The (up to three) quintic pieces of `profile` from (`q0`, `v0`) to (`q1`, `v1`)."""
+    q0, v0, q1, v1 = (np.asarray(x, dtype=float) for x in (q0, v0, q1, v1))
+    ta, tb, vc = profile.ramp_in, profile.ramp_out, profile.cruise
+    tc = max(profile.duration - ta - tb, 0.0)
+    zero = np.zeros(NQ)
+    qa = q0 + 0.5 * (v0 + vc) * ta
+    qb = qa + vc * tc
+    return [
+        (ta, compute_quintic(q0, v0, zero, qa, vc, zero, ta)),
+        (tc, np.stack([qa, vc, zero, zero, zero, zero])),
+        (tb, compute_quintic(qb, vc, zero, q1, v1, zero, tb)),
+    ]
