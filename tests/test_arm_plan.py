@@ -1,0 +1,221 @@
+"""The joint-space strike planner and the paddle tracker, on the real arena (MuJoCo + Pinocchio)."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from control import (
+    ArenaKinematics,
+    ArmPlanner,
+    JointPlan,
+    OperationalSpaceController,
+    PaddleTracker,
+    PlanFailure,
+)
+from sim import Physics, paddle_site_name
+
+
+@pytest.fixture(scope="module")
+def setup():
+    physics = Physics()
+    kin = ArenaKinematics(physics.model, physics.cfg)
+    return physics, kin, ArmPlanner(kin)
+
+
+def _strike(kin, robot=0):
+    """A strike the arm can do from the ready pose: a bit forward, facing the net, 0.6 m/s."""
+    pos, rot = kin.compute_paddle_transform(robot, kin.ready_q)
+    normal = rot[:, 2] + np.array([0.0, 0.0, 0.3])
+    return dict(
+        face_pos=pos + 0.08 * rot[:, 2] + [0.0, 0.0, 0.05],
+        normal=normal / np.linalg.norm(normal),
+        paddle_speed=0.6,
+        t_hit=0.5,
+    )
+
+
+def _face(kin, robot, q, normal, thickness):
+    """Face centre and unit normal of the face pointing along `normal` (either side)."""
+    pos, rot = kin.compute_paddle_transform(robot, q)
+    side = 1.0 if rot[:, 2] @ normal >= 0 else -1.0
+    return pos - (0.0 if side > 0 else thickness) * rot[:, 2], side * rot[:, 2]
+
+
+def test_ik_reaches_position_and_normal_when_pose_is_reachable(setup):
+    physics, kin, planner = setup
+    q_true = kin.ready_q + np.array([0.4, 0.2, -0.3, 0.3, 0.2, -0.2, 0.5])
+    pos, rot = kin.compute_paddle_transform(1, q_true)
+    q, residual = planner.compute_ik(1, pos, rot[:, 2], kin.ready_q)
+    face, n = _face(kin, 1, q, rot[:, 2], physics.cfg.paddle.thickness)
+    assert residual < 1e-3
+    assert np.linalg.norm(face - pos) < 1e-3
+    assert math.degrees(math.acos(min(1.0, n @ rot[:, 2]))) < 0.5
+    assert (q > kin.lower).all() and (q < kin.upper).all()
+
+
+def test_strike_plan_meets_the_strike_state_at_t_hit_in_its_reference(setup):
+    physics, kin, planner = setup
+    s = _strike(kin)
+    plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=1.0, **{**s, "t_hit": 1.5})
+    assert isinstance(plan, JointPlan), plan
+    assert plan.t_start == 1.0 and plan.t_hit == 1.5 and plan.t_end > 1.5
+    q, dq, _ = plan.sample(1.5)
+    face, n = _face(kin, 0, q, s["normal"], physics.cfg.paddle.thickness)
+    np.testing.assert_allclose(face, s["face_pos"], atol=2e-3)
+    assert n @ s["normal"] > math.cos(math.radians(1.5))
+    twist = kin.compute_paddle_jacobian(0, q) @ dq
+    np.testing.assert_allclose(twist[:3], s["paddle_speed"] * s["normal"], atol=0.03)
+
+
+def test_strike_plan_stays_within_joint_speed_and_torque_limits(setup):
+    _, kin, planner = setup
+    plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **_strike(kin))
+    assert isinstance(plan, JointPlan), plan
+    times = np.linspace(plan.t_start, plan.t_end + 0.1, 400)
+    q, dq, ddq = plan.sample_many(times)
+    assert (q >= kin.lower).all() and (q <= kin.upper).all()
+    assert (np.abs(dq) <= kin.speed_limits).all()
+    tau = np.array([kin.compute_inverse_dynamics(0, *x) for x in zip(q, dq, ddq)])
+    assert (np.abs(tau) <= kin.torque_limits).all()
+    # Ends at rest at the ready pose.
+    np.testing.assert_allclose(q[-1], kin.ready_q, atol=1e-9)
+    np.testing.assert_allclose(dq[-1], 0.0, atol=1e-12)
+
+
+def test_joint_plan_is_smooth_when_crossing_its_knots(setup):
+    _, kin, planner = setup
+    plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **_strike(kin))
+    assert isinstance(plan, JointPlan)
+    for t in plan.knots[1:-1]:
+        before, after = plan.sample(t - 1e-9), plan.sample(t + 1e-9)
+        for a, b in zip(before, after):
+            np.testing.assert_allclose(a, b, atol=1e-5)
+    t = np.linspace(0.01, plan.t_end - 0.01, 40)
+    h = 1e-6
+    q0, dq0, ddq0 = plan.sample_many(t)
+    q1, dq1, _ = plan.sample_many(t + h)
+    np.testing.assert_allclose((q1 - q0) / h, dq0, atol=1e-4)
+    np.testing.assert_allclose((dq1 - dq0) / h, ddq0, atol=2e-3)
+
+
+def test_executed_strike_reaches_pose_and_velocity_at_t_hit_in_mujoco(setup):
+    physics, kin, planner = setup
+    physics.reset()
+    physics.set_ball((0.0, 0.0, 1.0))
+    osc = OperationalSpaceController(kin)
+    tracker = PaddleTracker(kin)
+    targets = osc.build_targets()
+    s = _strike(kin)
+    plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert isinstance(plan, JointPlan)
+    holds = [
+        planner.plan_move(r, kin.ready_q, np.zeros(7), now=0.0, q_goal=kin.ready_q)
+        for r in (1, 2, 3)
+    ]
+
+    def control():
+        tracker.update_targets([plan, *holds], physics.data.time, targets)
+        return osc.update_from_physics(physics, targets)
+
+    result = physics.step(round(s["t_hit"] / physics.model.opt.timestep), control=control)
+    assert result.diverged is None
+    m, d = physics.model, physics.data
+    mujoco.mj_forward(m, d)
+    site = m.site(paddle_site_name(0)).id
+    vel6 = np.zeros(6)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, vel6, 0)
+    rot = d.site_xmat[site].reshape(3, 3)
+    side = 1.0 if rot[:, 2] @ s["normal"] >= 0 else -1.0
+    face = d.site_xpos[site] - (0.0 if side > 0 else physics.cfg.paddle.thickness) * rot[:, 2]
+    assert np.linalg.norm(face - s["face_pos"]) < 0.02
+    assert side * rot[:, 2] @ s["normal"] > math.cos(math.radians(5.0))
+    assert np.linalg.norm(vel6[3:] - s["paddle_speed"] * s["normal"]) < 0.2
+
+
+def test_tracker_targets_are_the_plan_forward_kinematics(setup):
+    _, kin, planner = setup
+    osc = OperationalSpaceController(kin)
+    targets = osc.build_targets()
+    plan = planner.plan_strike(2, kin.ready_q, np.zeros(7), now=0.0, **_strike(kin, 2))
+    assert isinstance(plan, JointPlan)
+    before = targets.pos[0].copy()
+    PaddleTracker(kin).update_targets([plan], 0.3, targets)
+    q, dq, _ = plan.sample(0.3)
+    pos, rot = kin.compute_paddle_transform(2, q)
+    np.testing.assert_allclose(targets.pos[2], pos, atol=1e-12)
+    np.testing.assert_allclose(targets.rot[2], rot, atol=1e-12)
+    np.testing.assert_allclose(targets.vel[2], kin.compute_paddle_jacobian(2, q) @ dq, atol=1e-12)
+    np.testing.assert_allclose(targets.posture[2], q)
+    np.testing.assert_array_equal(targets.pos[0], before)  # Arms without a plan are untouched.
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        ({"t_hit": 0.05}, "too soon"),
+        ({"face_pos": [3.0, 3.0, 0.5]}, "out of reach"),
+        ({"t_hit": 0.15, "face_pos": [0.55, 1.5, 0.3]}, "too fast"),
+    ],
+)
+def test_infeasible_strike_gives_plan_failure_with_reason(setup, change, words):
+    _, kin, planner = setup
+    s = {**_strike(kin), **change}
+    out = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert isinstance(out, PlanFailure)
+    assert words in out.reason
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"robot": 4},
+        {"robot": -1},
+        {"face_pos": [np.nan, 0.0, 0.5]},
+        {"normal": [0.0, 0.0, 0.0]},
+        {"normal": [np.inf, 0.0, 0.0]},
+        {"paddle_speed": np.nan},
+        {"t_hit": np.inf},
+        {"q0": np.full(7, np.nan)},
+        {"dq0": np.zeros(6)},
+    ],
+)
+def test_bad_strike_input_raises_value_error(setup, change):
+    _, kin, planner = setup
+    args = {"robot": 0, "q0": kin.ready_q, "dq0": np.zeros(7), "now": 0.0, **_strike(kin)}
+    args.update(change)
+    robot, q0, dq0 = args.pop("robot"), args.pop("q0"), args.pop("dq0")
+    with pytest.raises(ValueError):
+        planner.plan_strike(robot, q0, dq0, **args)
+
+
+def test_bad_move_input_raises_value_error(setup):
+    _, kin, planner = setup
+    with pytest.raises(ValueError, match="robot"):
+        planner.plan_move(7, kin.ready_q, np.zeros(7), now=0.0, q_goal=kin.ready_q)
+    with pytest.raises(ValueError, match="q_goal"):
+        planner.plan_move(0, kin.ready_q, np.zeros(7), now=0.0, q_goal=[np.nan] * 7)
+    with pytest.raises(ValueError, match="duration"):
+        planner.plan_move(0, kin.ready_q, np.zeros(7), now=0.0, q_goal=kin.ready_q, duration=-1)
+
+
+def test_move_ends_at_goal_at_rest_and_within_speed_limits(setup):
+    _, kin, planner = setup
+    goal = kin.ready_q + np.array([1.0, -0.3, 0.4, 0.5, -0.6, 0.3, -1.0])
+    dq0 = np.array([0.5, 0.0, -0.3, 0.0, 0.2, 0.0, 0.0])
+    plan = planner.plan_move(3, kin.ready_q, dq0, now=2.0, q_goal=goal)
+    assert plan.t_hit is None and plan.robot == 3
+    q, dq, ddq = plan.sample(2.0)
+    np.testing.assert_allclose(q, kin.ready_q, atol=1e-12)
+    np.testing.assert_allclose(dq, dq0, atol=1e-12)
+    for t in (plan.t_end, plan.t_end + 5.0):
+        q, dq, ddq = plan.sample(t)
+        np.testing.assert_allclose(q, goal, atol=1e-9)
+        np.testing.assert_array_equal(dq, 0.0)
+        np.testing.assert_array_equal(ddq, 0.0)
+    _, dqs, _ = plan.sample_many(np.linspace(2.0, plan.t_end, 200))
+    assert (np.abs(dqs) <= kin.speed_limits).all()
+    assert plan.t_end - 2.0 < 3.0
