@@ -11,6 +11,9 @@
    velocity, so its contacts miss the relative velocity (the damping term is wrong), and welding a
    free body to a moving mocap body damps the free body too (measured: a weld slows a 1 m/s paddle
    to 0.33 m/s within 30 ms).
+3. Real arms (`server.bench_arm`): seeded incoming balls struck by the Pandas under
+   `ArmPlanner` + `PaddleTracker` + `OperationalSpaceController` in the full arena, gravity on
+   and off; shares struck and on target.
 """
 
 from __future__ import annotations
@@ -50,6 +53,8 @@ class BenchStrike:
     """Prediction cases per gravity setting."""
     strikes: int = 200
     """Incoming balls struck by the kinematic paddle."""
+    arm_strikes: int = 200
+    """Incoming balls struck by the real arms, per gravity setting."""
     seed: int = 0
     """Seed of every random choice."""
 
@@ -178,7 +183,7 @@ def measure_prediction(cfg: ArenaConfig, *, grav: bool, n: int, seed: int) -> di
     }
 
 
-def _incoming(rng, zone, factor: float, flight: FlightConfig):
+def compute_incoming(rng, zone, factor: float, flight: FlightConfig):
     """A ball just off the net heading into `zone`, at `factor` times the nominal speed."""
     c = np.asarray(zone.center)
     toward_net = -c / np.linalg.norm(c)
@@ -208,7 +213,7 @@ def measure_strikes(cfg: ArenaConfig, *, n: int, seed: int) -> dict:
         robot = i % 4
         kind = "spike" if (i // 4) % 2 == 0 else "pass"
         factor = float(rng.uniform(0.5, 1.5))
-        pos, vel = _incoming(rng, zones[robot], factor, flight)
+        pos, vel = compute_incoming(rng, zones[robot], factor, flight)
         path = compute_flight(pos, vel, cfg=flight, horizon=1.5, replay=replay)
         team = ROBOT_TEAM[robot]
         partner = next(j for j in team_robots(team) if j != robot)
@@ -288,5 +293,24 @@ def run_bench_strike(cmd: BenchStrike) -> int:
         f"  largest paddle speed {res['paddle_speed_max']:.2f} m/s; {time.perf_counter() - tic:.1f} s"
     )
     out["strikes"] = res
+    from server.bench_arm import measure_arm_strikes
+
+    for grav in (True, False):
+        tic = time.perf_counter()
+        res = measure_arm_strikes(cfg, n=cmd.arm_strikes, seed=cmd.seed, gravity_on=grav)
+        label = "gravity on " if grav else "gravity off"
+        c = res["counts"]
+        print(
+            f"real arms, {label}: {res['entering_zone']} of {res['balls']} balls enter the zone; "
+            f"{res['planned']} planned, {res['struck']} struck ({res['struck_share']:.1%}), "
+            f"{res['on_target']} on target ({res['on_target_share']:.1%}); spikes "
+            f"{c.get('spike on target', 0)}/{c.get('spike balls', 0)}, passes "
+            f"{c.get('pass on target', 0)}/{c.get('pass balls', 0)}; planning median "
+            f"{res['plan_ms_median']:.0f} ms over {res['strikes_offered_median']:.0f} strikes offered; "
+            f"{time.perf_counter() - tic:.0f} s"
+        )
+        for why, count in res["misses"].items():
+            print(f"    miss: {count:3d} x {why}")
+        out["arm_gravity_on" if grav else "arm_gravity_off"] = res
     print(json.dumps(out, default=float))
     return 0

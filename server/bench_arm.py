@@ -1,0 +1,200 @@
+"""Real-arm strikes for ``spikeball bench strike``: plan_strike -> ArmPlanner -> tracker -> OSC.
+
+Seeded balls come off the net toward one robot (speed factors 0.5-1.5) in the full arena. The
+robot predicts the path (`control.compute_flight` with contact replay), plans the ball's strike
+(`control.plan_strike`; a spike onto the net via `compute_spike_target`, or a pass to its partner
+via `compute_pass_target`, alternating) and the arm's motion (`control.ArmPlanner`); when the arm
+rejects a strike, later strike times (a longer `ArmTiming` latency) and other flight times are
+offered until one is accepted.
+All four arms then run under `PaddleTracker` + `OperationalSpaceController`, one physics step at
+a time (`Physics.step(1, control=...)`). Outcome: struck (the striker's paddle touched the ball),
+and on target (spike: the next contact is the net surface; pass: the ball enters the partner's
+hitting zone or passes within `pass_tolerance` of the pass target before touching anything).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+
+import numpy as np
+
+from control import (
+    ArenaKinematics,
+    ArmPlanner,
+    ArmTiming,
+    ContactReplay,
+    JointPlan,
+    NoStrike,
+    OperationalSpaceController,
+    PaddleTracker,
+    build_flight_config,
+    build_hitting_zones,
+    compute_flight,
+    compute_pass_target,
+    compute_spike_target,
+    identify_impact_model,
+    plan_strike,
+)
+from control.intercept import compute_path_windows
+from server.bench_strike import compute_incoming
+from sim import ArenaConfig, ContactKind, Physics
+from sim.arena import NET_SURFACE, paddle_geom_name
+from sim.constants import NUM_ROBOTS, ROBOT_TEAM, team_robots
+
+DELAYS = (0.05, 0.1, 0.15, 0.2, 0.26, 0.32, 0.4, 0.5)
+"""Latencies of the `ArmTiming` given to `plan_strike`, tried in turn while the arm rejects the
+strike offered: each pushes the earliest strike time later [s]."""
+ARM_SPEED = 1.5
+"""Average paddle speed of the `ArmTiming` given to `plan_strike` [m/s]."""
+FLIGHT_FACTORS = (1.0, 0.8, 1.25)
+"""Flight-time factors of the strike offered, per delay."""
+
+
+def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool,
+                        pass_tolerance: float = 0.1) -> dict:  # fmt: skip
+    """Strike `n` seeded incoming balls with the real arms; shares struck and on target."""
+    physics = Physics(cfg)
+    kin = ArenaKinematics(physics.model, cfg)
+    osc = OperationalSpaceController(kin)
+    osc.update_gravity(gravity_on)
+    planner, tracker = ArmPlanner(kin), PaddleTracker(kin)
+    flight = build_flight_config(cfg, gravity_on=gravity_on)
+    replay = ContactReplay(cfg, gravity_on=gravity_on)
+    paddle = identify_impact_model(physics.model, paddle_geom_name(0), phase=0.5)
+    net = identify_impact_model(physics.model, NET_SURFACE)
+    zones = build_hitting_zones(cfg.bases)
+    rng = np.random.default_rng(seed)
+    ready, zero = kin.ready_q.copy(), np.zeros(7)
+    dt = cfg.timestep
+    counts: Counter[str] = Counter()
+    misses: Counter[str] = Counter()
+    plan_ms, offered = [], []
+    for i in range(n):
+        robot = i % NUM_ROBOTS
+        kind = "spike" if (i // NUM_ROBOTS) % 2 == 0 else "pass"
+        factor = float(rng.uniform(0.5, 1.5))
+        pos, vel = compute_incoming(rng, zones[robot], factor, flight)
+        physics.reset()
+        physics.set_gravity(gravity_on)
+        physics.set_ball(pos, vel)
+        path = compute_flight(pos, vel, cfg=flight, horizon=1.5, replay=replay)
+        if not compute_path_windows(path, zones[robot]):
+            counts["not entering the zone"] += 1
+            continue
+        counts[f"{kind} balls"] += 1
+        team = ROBOT_TEAM[robot]
+        partner = next(j for j in team_robots(team) if j != robot)
+        if kind == "spike":
+            opponents = [zones[j] for j in range(NUM_ROBOTS) if ROBOT_TEAM[j] is not team]
+            hit_guess = path.position(0.3 / factor)
+            target, T = compute_spike_target(
+                hit_guess, opponents=opponents, net=net, flight=flight, rng=rng
+            )
+        else:
+            target, T = compute_pass_target(partner=zones[partner], flight=flight, rng=rng)
+        paddle_pos = kin.compute_paddle_pose(robot, ready)[0]
+        tic = time.perf_counter()
+        strike, plan, tries, why, arm_why = None, None, 0, "no strike", ""
+        for delay in DELAYS:
+            for f in FLIGHT_FACTORS:
+                s = plan_strike(
+                    path, robot=robot, zone=zones[robot], target=target, flight_time=T * f,
+                    now=0.0, paddle=paddle, flight=flight, paddle_pos=paddle_pos,
+                    timing=ArmTiming(latency=delay, speed=ARM_SPEED),
+                )  # fmt: skip
+                if isinstance(s, NoStrike):
+                    why = f"no strike: {s.reason}"
+                    continue
+                tries += 1
+                p = planner.plan_strike(
+                    robot, ready, zero, now=0.0, t_hit=s.t_hit, face_pos=s.face_pos,
+                    normal=s.normal, paddle_speed=s.paddle_speed,
+                )  # fmt: skip
+                if isinstance(p, JointPlan):
+                    strike, plan = s, p
+                    break
+                arm_why = " ".join(p.reason.split()[:5]) if "too fast" in p.reason else p.reason
+            if plan is not None:
+                break
+        plan_ms.append((time.perf_counter() - tic) * 1e3)
+        offered.append(tries)
+        if plan is None or strike is None:
+            # The arm's last objection if it saw any strike, else plan_strike's.
+            misses[f"arm rejected every strike offered, last: {arm_why}" if arm_why else why] += 1
+            continue
+        counts[f"{kind} planned"] += 1
+        outcome = _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike,
+                       target, zones[partner], pass_tolerance, dt)  # fmt: skip
+        if outcome == "on target":
+            counts[f"{kind} struck"] += 1
+            counts[f"{kind} on target"] += 1
+        elif outcome.startswith("struck"):
+            counts[f"{kind} struck"] += 1
+            misses[outcome] += 1
+        else:
+            misses[outcome] += 1
+    balls = counts["spike balls"] + counts["pass balls"]
+    struck = counts["spike struck"] + counts["pass struck"]
+    on_target = counts["spike on target"] + counts["pass on target"]
+    return {
+        "balls": n,
+        "entering_zone": balls,
+        "planned": counts["spike planned"] + counts["pass planned"],
+        "struck": struck,
+        "on_target": on_target,
+        "struck_share": struck / balls if balls else math.nan,
+        "on_target_share": on_target / balls if balls else math.nan,
+        "counts": dict(counts),
+        "misses": dict(misses.most_common()),
+        "plan_ms_median": float(np.median(plan_ms)) if plan_ms else math.nan,
+        "strikes_offered_median": float(np.median(offered)) if offered else math.nan,
+    }
+
+
+def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, target, zone,
+         pass_tolerance, dt) -> str:  # fmt: skip
+    """Run the arena until the outcome of the strike is known; returns it in words."""
+    ready, zero = planner.kin.ready_q, np.zeros(7)
+    holds = [
+        planner.plan_move(r, ready, zero, now=0.0, q_goal=ready)
+        for r in range(NUM_ROBOTS)
+        if r != robot
+    ]
+    plans = [plan, *holds]
+    targets = osc.build_targets()
+    d = physics.data
+
+    def control():
+        tracker.update_targets(plans, d.time, targets)
+        return osc.update_from_physics(physics, targets)
+
+    struck = False
+    t_stop = strike.t_arrive + 0.4
+    while d.time < t_stop:
+        result = physics.step(1, control=control)
+        if result.diverged:
+            return f"diverged: {result.diverged}"
+        for e in result.events:
+            if not e.begin:
+                continue
+            if not struck:
+                if e.kind is ContactKind.PADDLE and e.robot == robot:
+                    struck = True
+                    continue
+                return f"missed: ball touched {e.kind.name.lower()} first"
+            if e.kind is ContactKind.PADDLE and e.robot == robot:
+                continue  # The same touch re-detected within the contact.
+            if kind == "spike":
+                return (
+                    "on target"
+                    if e.kind is ContactKind.NET
+                    else f"struck, then {e.kind.name.lower()}"
+                )
+            return f"struck, pass then {e.kind.name.lower()}"
+        if struck and kind == "pass":
+            ball = physics.ball_pos()
+            if zone.contains(ball) or np.linalg.norm(ball - target) <= pass_tolerance:
+                return "on target"
+    return "struck, no outcome in time" if struck else "missed: no touch"
