@@ -24,10 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from control.ik import IkConfig, compute_pose_ik, compute_seeds
+from control.ik import IkConfig, compute_contact_velocities, compute_pose_ik, compute_seeds
 from control.joint_plan import (
     JointPlan,
     build_joint_plan,
+    compute_limit_violation,
     compute_quintic,
     compute_ramp_pieces,
     compute_ramp_profile,
@@ -134,45 +135,35 @@ class ArmPlanner:
 
     # --- inverse kinematics ------------------------------------------------------------------
     def _solve_poses(self, robot: int, face_pos, normal, q_ref) -> list[tuple]:
-        """Converged strike poses ``(cost, q, side)``, least joint travel time first."""
+        """Strike poses ``(travel time, q, side, residual, converged)`` from every seed and face,
+        travel time from `q_ref` at the speed limits [s]; converged first, then by travel."""
         cfg, kin = self.cfg, self.kin
-        out = []
+        out: list[tuple] = []
         for side in (1.0, -1.0) if cfg.two_sided else (1.0,):
             pos = face_pos if side > 0 else face_pos - cfg.paddle_thickness * normal
             for seed in compute_seeds(kin, robot, pos, q_ref)[:2]:
                 q, pos_err, angle = compute_pose_ik(
                     kin, robot, pos, side * normal, seed, q_ref=q_ref, cfg=cfg.ik
                 )
-                if pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual:
-                    cost = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
-                    if all(np.abs(q - other).max() > 1e-3 for _, other, _ in out):
-                        out.append((cost, q, side))
-        out.sort(key=lambda c: c[0])
+                ok = pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual
+                if all(np.abs(q - other[1]).max() > 1e-3 for other in out):
+                    travel = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
+                    residual = math.hypot(pos_err, cfg.ik.angle_weight * angle)
+                    out.append((travel, q, side, residual, ok))
+        out.sort(key=lambda c: (not c[4], c[0] if c[4] else c[3]))
         return out
 
     def compute_ik(self, robot: int, face_pos, normal, q_seed) -> tuple[np.ndarray, float]:
         """Joints (7,) [rad] putting `robot`'s face centre at `face_pos` [m] with normal `normal`.
 
-        Returns the best solution and its residual ``sqrt(|dp|^2 + (angle_weight * angle)^2)``
+        Returns the solution nearest `q_seed` in travel time among the converged ones (else the
+        one with the least residual) and its residual ``sqrt(|dp|^2 + (angle_weight angle)^2)``
         [m]; with `ArmPlanConfig.two_sided` the back face may be the one placed.
         """
         check_robot(robot)
-        face_pos = _vector("face_pos", face_pos, 3)
-        normal = self._unit(normal)
-        q_seed = _vector("q_seed", q_seed, NQ)
-        best = None
-        for side in (1.0, -1.0) if self.cfg.two_sided else (1.0,):
-            pos = face_pos if side > 0 else face_pos - self.cfg.paddle_thickness * normal
-            for seed in compute_seeds(self.kin, robot, pos, q_seed)[:2]:
-                q, pos_err, angle = compute_pose_ik(
-                    self.kin, robot, pos, side * normal, seed, q_ref=q_seed, cfg=self.cfg.ik
-                )
-                res = math.hypot(pos_err, self.cfg.ik.angle_weight * angle)
-                travel = float(np.max(np.abs(q - q_seed) / self.kin.speed_limits))
-                if best is None or (round(res, 4), travel) < (round(best[1], 4), best[2]):
-                    best = (q, res, travel)
-        assert best is not None
-        return best[0], best[1]
+        face_pos, normal = _vector("face_pos", face_pos, 3), self._unit(normal)
+        best = self._solve_poses(robot, face_pos, normal, _vector("q_seed", q_seed, NQ))[0]
+        return best[1], best[3]
 
     @staticmethod
     def _unit(normal) -> np.ndarray:
@@ -221,11 +212,11 @@ class ArmPlanner:
             return PlanFailure(
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
-        poses = self._solve_poses(robot, face_pos, normal, q0)
+        poses = [p for p in self._solve_poses(robot, face_pos, normal, q0) if p[4]]
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
-        for _, q_hit, side in poses[: cfg.max_candidates]:
+        for _, q_hit, side, _, _ in poses[: cfg.max_candidates]:
             result = self._strike_from_pose(
                 robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready
             )
@@ -235,38 +226,12 @@ class ArmPlanner:
         assert failure is not None
         return failure
 
-    def _contact_velocities(self, robot: int, q_hit, normal, velocity, dq_ref) -> list:
-        """Joint velocities at contact giving the face centre `velocity` [m/s], least tilt first.
-
-        ``dq = dq_r + J_W^+ (b - A dq_r)`` for two task sets ``A``: the linear velocity plus a
-        still normal (spin about it free), and the linear velocity alone; then blends of the two
-        (every blend has the same linear velocity) while the normal's tilt rate stays within
-        `ArmPlanConfig.max_tilt_rate`.
-        """
-        cfg = self.cfg
-        jac = self.kin.compute_paddle_jacobian(robot, q_hit)
-        helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.8 else np.array([0.0, 1.0, 0.0])
-        t1 = np.cross(normal, helper)
-        t1 /= np.linalg.norm(t1)
-        tilt_rows = np.stack([t1, np.cross(normal, t1)]) @ jac[3:]  # (2, 7)
-        still = np.vstack([jac[:3], tilt_rows])
-        out = []
-        for a, b in ((still, np.r_[velocity, 0.0, 0.0]), (jac[:3], velocity)):
-            aw = a * self._w_inv
-            lam = np.linalg.solve(aw @ a.T + 1e-9 * np.eye(len(a)), b - a @ dq_ref)
-            out.append(dq_ref + aw.T @ lam)
-        dq_still, dq_free = out
-        if float(np.abs(still @ dq_still - np.r_[velocity, 0.0, 0.0]).max()) > cfg.max_vel_residual:
-            return []
-        tilt = float(np.linalg.norm(tilt_rows @ dq_free))
-        top = min(1.0, cfg.max_tilt_rate / tilt) if tilt > 1e-9 else 0.0
-        return [dq_still + x * (dq_free - dq_still) for x in np.linspace(0.0, top, 4)]
-
     def _strike_from_pose(self, robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready):
         lead = t_hit - now
-        candidates = self._contact_velocities(
-            robot, q_hit, side * normal, speed * normal, (q_hit - q0) / lead
-        )
+        candidates = compute_contact_velocities(
+            self.kin, robot, q_hit, side * normal, speed * normal, (q_hit - q0) / lead,
+            max_tilt_rate=self.cfg.max_tilt_rate, max_residual=self.cfg.max_vel_residual,
+        )  # fmt: skip
         if not candidates:
             return PlanFailure(reason="singular strike pose")
         for dq_hit in candidates:
@@ -294,7 +259,10 @@ class ArmPlanner:
         )
         pieces.extend(compute_ramp_pieces(q_f, zero, ready, zero, ret))
         plan = build_joint_plan(robot, now, pieces, t_hit=t_hit)
-        why = self._check(plan)
+        why = compute_limit_violation(
+            plan, self.kin, lower=self._lo, upper=self._hi, speed_margin=self.cfg.speed_margin,
+            torque_margin=self.cfg.torque_margin, dt=self.cfg.check_dt,
+        )  # fmt: skip
         return PlanFailure(reason=why) if why else plan
 
     def _follow_through(self, q_hit, dq_hit) -> tuple[float, np.ndarray] | PlanFailure:
@@ -358,31 +326,3 @@ class ArmPlanner:
             q0, dq0, q_goal, np.zeros(NQ), float(duration), *self._move_budget()
         )
         return build_joint_plan(robot, now, compute_ramp_pieces(q0, dq0, q_goal, 0 * q0, profile))
-
-    # --- checks ------------------------------------------------------------------------------
-    def _check(self, plan: JointPlan) -> str:
-        """Why `plan` breaks a limit somewhere ("" when it does not)."""
-        kin, cfg = self.kin, self.cfg
-        times = np.arange(plan.t_start, plan.t_end + 1e-9, cfg.check_dt)
-        if plan.t_hit is not None:
-            times = np.sort(np.append(times, plan.t_hit))
-        q, dq, ddq = plan.sample_many(times)
-        low, high = q < self._lo - 1e-9, q > self._hi + 1e-9
-        if low.any() or high.any():
-            k, j = np.argwhere(low | high)[0]
-            return f"joint {j + 1} leaves its limits at t = {times[k] - plan.t_start:.2f} s"
-        ratio = np.abs(dq) / kin.speed_limits
-        k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-        if ratio[k, j] > cfg.speed_margin + 1e-6:
-            return f"joint {j + 1} at {ratio[k, j]:.0%} of its speed limit"
-        limit = kin.torque_limits * cfg.torque_margin
-        for k in range(times.size):
-            tau = kin.compute_inverse_dynamics(plan.robot, q[k], dq[k], ddq[k])
-            over = np.abs(tau) / limit
-            j = int(np.argmax(over))
-            if over[j] > 1.0:
-                return (
-                    f"joint {j + 1} needs {abs(tau[j]):.1f} N m > {limit[j]:.1f} N m "
-                    f"at t = {times[k] - plan.t_start:.2f} s"
-                )
-        return ""

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from control.kinematics import NQ
+from control.kinematics import NQ, ArenaKinematics
 
 _RAMP_FRACTIONS = np.array([0.06, 0.09, 0.13, 0.18, 0.24, 0.31, 0.4, 0.5])
 _DERIV1 = np.arange(1, 6, dtype=float)
@@ -208,3 +208,44 @@ def compute_ramp_pieces(q0, v0, q1, v1, profile: RampProfile) -> list[tuple[floa
         (tc, np.stack([qa, vc, zero, zero, zero, zero])),
         (tb, compute_quintic(qb, vc, zero, q1, v1, zero, tb)),
     ]
+
+
+def compute_limit_violation(
+    plan: JointPlan,
+    kin: ArenaKinematics,
+    *,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    speed_margin: float,
+    torque_margin: float,
+    dt: float,
+) -> str:
+    """Why `plan` breaks a limit ("" when it does not), checked every `dt` [s] and at `t_hit`.
+
+    Joints within [`lower`, `upper`] [rad], speeds within `speed_margin` of the speed limits,
+    inverse-dynamics torques (Pinocchio RNEA, with the kinematics' current gravity) within
+    `torque_margin` of the torque limits.
+    """
+    times = np.arange(plan.t_start, plan.t_end + 1e-9, dt)
+    if plan.t_hit is not None:
+        times = np.sort(np.append(times, plan.t_hit))
+    q, dq, ddq = plan.sample_many(times)
+    low, high = q < lower - 1e-9, q > upper + 1e-9
+    if low.any() or high.any():
+        k, j = np.argwhere(low | high)[0]
+        return f"joint limits: joint {j + 1} leaves them at t = {times[k] - plan.t_start:.2f} s"
+    ratio = np.abs(dq) / kin.speed_limits
+    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, j] > speed_margin + 1e-6:
+        return f"speed: joint {j + 1} at {ratio[k, j]:.0%} of its limit"
+    limit = kin.torque_limits * torque_margin
+    for k in range(times.size):
+        tau = kin.compute_inverse_dynamics(plan.robot, q[k], dq[k], ddq[k])
+        over = np.abs(tau) / limit
+        j = int(np.argmax(over))
+        if over[j] > 1.0:
+            return (
+                f"torque: joint {j + 1} needs {abs(tau[j]):.1f} N m > {limit[j]:.1f} N m "
+                f"at t = {times[k] - plan.t_start:.2f} s"
+            )
+    return ""

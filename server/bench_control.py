@@ -151,7 +151,9 @@ def run_bench_control(cmd: BenchControl) -> int:
             words = plan.reason.split()
             # "too fast: joint 2 speed ..." -> "too fast: joint 2 speed"; else up to a figure.
             key = " ".join(words[:5]) if words[:2] == ["too", "fast:"] else plan.reason
-            key = key.split(" needs")[0].split(":")[0] if words[:2] != ["too", "fast:"] else key
+            key = (
+                key.split(" needs")[0].split(" leaves")[0] if words[:2] != ["too", "fast:"] else key
+            )
             reasons[key] = reasons.get(key, 0) + 1
             continue
         n_feasible += 1
