@@ -252,6 +252,7 @@ def plan_strike(
     if not windows:
         return NoStrike(reason="the ball never enters the hitting zone")
     dt = flight.timestep or 1e-3
+    start = paddle_pos if paddle_pos is not None else None
     times = []
     for lo, hi in windows:
         t = lo
@@ -259,10 +260,15 @@ def plan_strike(
             # Schedule the touch `phase` of a step before a grid time.
             k = math.ceil(t / dt + limits.phase - 1e-9)
             t_c = (k - limits.phase) * dt
-            if t_c <= hi:
+            # Times the arm cannot reach (judged at the ball's position) do not use up the budget.
+            early = start is not None and t_c - now < timing.compute_reach_time(
+                start, path.position(t_c)
+            )
+            if t_c <= hi and not early:
                 times.append(t_c)
             t += limits.strike_spacing
-    start = paddle_pos if paddle_pos is not None else None
+    if not times:
+        return NoStrike(reason="the arm cannot get there in time")
     if flight_time is None or not math.isfinite(flight_time) or flight_time <= 0:
         p0 = path.position(times[0])
         flight_time = compute_min_speed_time(p0, target, flight.gravity)

@@ -16,6 +16,7 @@ from server.bench import BenchBounce, BenchPhysics, run_bench_bounce, run_bench_
 from server.bench_control import BenchControl, run_bench_control
 from server.bench_strike import BenchStrike, run_bench_strike
 from server.demo import Demo, run_demo
+from server.run import Run, run_matches
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -36,13 +37,25 @@ def run_model(cmd: Model) -> int:
 
 
 Command = (
-    Annotated[Model, tyro.conf.subcommand("model")]
+    Annotated[Run, tyro.conf.subcommand("run")]
+    | Annotated[Model, tyro.conf.subcommand("model")]
     | Annotated[Demo, tyro.conf.subcommand("demo")]
     | Annotated[BenchPhysics, tyro.conf.subcommand("bench-physics")]
     | Annotated[BenchBounce, tyro.conf.subcommand("bench-bounce")]
     | Annotated[BenchStrike, tyro.conf.subcommand("bench-strike")]
     | Annotated[BenchControl, tyro.conf.subcommand("bench-control")]
 )
+
+
+RUNNERS = {
+    Run: run_matches,
+    Model: run_model,
+    Demo: run_demo,
+    BenchPhysics: run_bench_physics,
+    BenchBounce: run_bench_bounce,
+    BenchStrike: run_bench_strike,
+    BenchControl: run_bench_control,
+}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,19 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(args) >= 2 and args[0] == "bench" and not args[1].startswith("-"):
         args = [f"bench-{args[1]}", *args[2:]]
     cmd = tyro.cli(Command, args=args, prog="spikeball")  # type: ignore[arg-type]
-    if isinstance(cmd, Model):
-        return run_model(cmd)
-    if isinstance(cmd, Demo):
-        return run_demo(cmd)
-    if isinstance(cmd, BenchPhysics):
-        return run_bench_physics(cmd)
-    if isinstance(cmd, BenchBounce):
-        return run_bench_bounce(cmd)
-    if isinstance(cmd, BenchStrike):
-        return run_bench_strike(cmd)
-    if isinstance(cmd, BenchControl):
-        return run_bench_control(cmd)
-    raise AssertionError(cmd)
+    return RUNNERS[type(cmd)](cmd)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,83 @@
+"""Aim points on the net that feed the ball to a chosen opponent (a returnable shot)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from control.flight import FlightConfig
+from control.impact import ImpactModel
+from control.intercept import HittingZone
+from control.shot import compute_launch_velocity
+
+_REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
+
+
+def compute_feed_score(
+    land_pos, land_vel, zone: HittingZone, net: ImpactModel, flight: FlightConfig
+) -> float:
+    """How well the net rebound of a ball landing at `land_pos` with `land_vel` suits `zone` (>= 0
+    is good, larger is better): minus the distance [m] between the rebound and the middle of the
+    zone (mid radius, mid height), over the rebound's first 1.5 s."""
+    v = net.compute_exit_velocity(np.asarray(land_vel, dtype=float), np.array([0.0, 0.0, 1.0]))
+    pts = np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
+    above = pts[:, 2] > flight.net_height + flight.ball_radius
+    above[0] = True  # The landing point itself.
+    # A rebound that comes down on the set again is a fault ("falls back onto the net or rim").
+    first_low = int(np.argmin(above)) if not above.all() else len(pts)
+    if (
+        first_low < len(pts)
+        and math.hypot(*pts[first_low, :2]) < flight.net_radius + 2 * flight.ball_radius
+    ):
+        return -math.inf
+    pts = pts[:first_low]
+    if not len(pts):
+        return -math.inf
+    rho = np.hypot(pts[:, 0] - zone.center[0], pts[:, 1] - zone.center[1])
+    rho_mid = 0.5 * (zone.r_min + zone.r_max)
+    z_mid = 0.5 * (zone.z_min + zone.z_max)
+    half_width = 0.5 * (zone.r_max - zone.r_min)
+    half_height = 0.5 * (zone.z_max - zone.z_min)
+    miss = np.hypot((rho - rho_mid) / half_width, (pts[:, 2] - z_mid) / half_height)
+    return float(1.0 - miss.min())
+
+
+def compute_feed_target(
+    hit_pos,
+    *,
+    zone: HittingZone,
+    flight_time: float,
+    net: ImpactModel,
+    flight: FlightConfig,
+    rng: np.random.Generator,
+    aim_noise: float,
+    margin: float = 0.08,
+    rings: int = 5,
+    sectors: int = 24,
+) -> tuple[np.ndarray, float]:
+    """Aim point on the net (ball centre at contact) whose predicted rebound goes through the
+    middle of `zone`, for a shot from `hit_pos` with `flight_time` [s]; then perturbed by a normal
+    aim error of `aim_noise` [m] (kept `margin` [m] inside the rim). Returns the point and its
+    `compute_feed_score` before the perturbation."""
+    r_max = flight.surface_radius - flight.ball_radius - margin
+    z = flight.net_height + flight.ball_radius
+    best, best_score = np.array([0.0, 0.0, z]), -math.inf
+    for i in range(rings + 1):
+        rho = r_max * i / rings
+        for j in range(sectors if i else 1):
+            a = 2 * math.pi * j / sectors
+            p = np.array([rho * math.cos(a), rho * math.sin(a), z])
+            v_land = (
+                compute_launch_velocity(hit_pos, p, flight_time, flight.g_vec)
+                + flight.g_vec * flight_time
+            )
+            score = compute_feed_score(p, v_land, zone, net, flight)
+            if score > best_score + 1e-9:
+                best, best_score = p, score
+    target = best.copy()
+    target[:2] += rng.normal(0.0, aim_noise, 2)
+    rho = math.hypot(target[0], target[1])
+    if rho > r_max:
+        target[:2] *= r_max / rho
+    return target, best_score

@@ -1,0 +1,131 @@
+"""``spikeball run``: play matches headless and print one JSON summary line."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from server.pacing import Pacer
+
+
+@dataclass(frozen=True, kw_only=True)
+class Run:
+    """Play games headless (as fast as possible unless --realtime-factor is given)."""
+
+    seed: int = 0
+    """Seed of the match's random generator."""
+    games: int = 1
+    """Games to play."""
+    points_to_win: int = 21
+    """Points that win a game (won by 2), 1-99."""
+    ball_speed: float = 1.0
+    """Factor on serve and spike speeds, 0.25-3."""
+    gravity: bool = True
+    """Gravity on (--gravity) or off (--no-gravity)."""
+    pass_probability: float = 0.6
+    """Probability that a team's first touch is a pass, 0-1."""
+    aim_noise: float = 0.02
+    """Standard deviation of the aim error, 0-0.2 [m]."""
+    realtime_factor: float = 0.0
+    """Pacing (1 = real time); 0 runs as fast as possible; 0-100."""
+    events: Path | None = None
+    """Write every event to this file as JSON lines."""
+    max_sim_time: float = 3600.0
+    """Stop after this much simulated time even if games are unfinished [s]."""
+    quiet: bool = False
+    """No progress lines."""
+
+
+def summarize(match, wall: float) -> dict:
+    """The JSON summary of a finished (or stopped) run."""
+    events = match.events
+    points = [e for e in events if e["type"] == "point"]
+    touches = [e for e in events if e["type"] == "touch"]
+    results = [e for e in events if e["type"] == "attempt_result"]
+    rallies = sum(1 for e in events if e["type"] == "serve" and e["attempt"] == 1)
+    scores = [list(s) for s in match.scores]
+    if not match.finished:
+        scores.append(list(match.referee.score))
+    sim = match.time
+    return {
+        "scores": scores,
+        "games_finished": len(match.scores),
+        "points": len(points),
+        "rallies": rallies,
+        "touches": len(touches),
+        "mean_touches_per_point": round(len(touches) / len(points), 3) if points else 0.0,
+        "attempts": len(results),
+        "hit_success_rate": round(sum(r["success"] for r in results) / len(results), 4)
+        if results
+        else 0.0,
+        "voided_rallies": sum(1 for e in events if e["type"] == "rally_voided"),
+        "point_reasons": _count(p["reason"] for p in points),
+        "sim_seconds": round(sim, 3),
+        "wall_seconds": round(wall, 3),
+        "realtime_factor": round(sim / wall, 3) if wall > 0 else 0.0,
+    }
+
+
+def _count(items) -> dict:
+    out: dict = {}
+    for item in items:
+        out[item] = out.get(item, 0) + 1
+    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+
+
+def run_matches(cmd: Run) -> int:
+    """Build the match from `cmd`, play it, print progress and the summary."""
+    from server.match import Match, MatchConfig
+    from sim.params import MatchParams
+
+    try:
+        params = MatchParams(
+            ball_speed=cmd.ball_speed, gravity=cmd.gravity, pass_probability=cmd.pass_probability,
+            aim_noise=cmd.aim_noise, realtime_factor=cmd.realtime_factor, points_to_win=cmd.points_to_win,
+        )  # fmt: skip
+        cfg = MatchConfig(seed=cmd.seed, games=cmd.games, params=params)
+    except ValueError as exc:
+        message = re.sub(r"`(\w+)`", lambda m: "--" + m.group(1).replace("_", "-"), str(exc))
+        print(f"spikeball run: {message}; nothing started", file=sys.stderr)
+        return 2
+    if cmd.events is not None and not cmd.events.parent.is_dir():
+        print(
+            f"spikeball run: --events folder {str(cmd.events.parent)!r} does not exist",
+            file=sys.stderr,
+        )
+        return 2
+    sink = cmd.events.open("w") if cmd.events is not None else None
+    match = Match(cfg)
+    pacer = Pacer()
+    start = time.perf_counter()
+    try:
+        while not match.finished and match.time < cmd.max_sim_time:
+            for event in match.tick():
+                if sink is not None:
+                    sink.write(json.dumps(event) + "\n")
+                if not cmd.quiet and event["type"] in ("point", "game_over", "rally_voided"):
+                    print(
+                        _progress(match, event, time.perf_counter() - start),
+                        file=sys.stderr,
+                        flush=True,
+                    )
+            pacer.update(match.time, match.params.realtime_factor)
+    finally:
+        if sink is not None:
+            sink.close()
+    print(json.dumps(summarize(match, time.perf_counter() - start)))
+    return 0
+
+
+def _progress(match, event: dict, wall: float) -> str:
+    t = f"[game {match.game} t={match.time:7.1f} s wall={wall:6.1f} s]"
+    if event["type"] == "point":
+        red, blue = event["score"]
+        return f"{t} point {event['team']:>4} ({event['reason']}): red {red} - blue {blue}"
+    if event["type"] == "game_over":
+        return f"{t} game over: {event['winner']} wins {event['score'][0]}-{event['score'][1]}"
+    return f"{t} rally voided: {event['reason']}"

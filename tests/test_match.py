@@ -1,0 +1,113 @@
+"""The match loop: determinism, rewind-replay exactness, live parameters, surviving blow-ups."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from server.match import Match, MatchConfig
+from sim.params import MatchParams
+
+
+def _run(match: Match, seconds: float) -> None:
+    end = match.time + seconds
+    while match.time < end - 1e-9 and not match.finished:
+        match.tick()
+
+
+def _state(match: Match) -> np.ndarray:
+    return match.snapshot().physics.state.copy()
+
+
+@pytest.fixture(scope="module")
+def played() -> Match:
+    """A match played for 40 s of sim time (shared: tests must not advance it)."""
+    match = Match(MatchConfig(seed=3))
+    _run(match, 40.0)
+    return match
+
+
+def test_match_plays_points_with_serves_touches_and_attempts(played):
+    kinds = {e["type"] for e in played.events}
+    assert {"serve", "attempt", "touch", "net", "point"} <= kinds
+    assert played.referee.score[0] + played.referee.score[1] >= 1
+    assert all(json.loads(json.dumps(e)) == e for e in played.events)  # JSON-serialisable.
+    times = [e["time"] for e in played.events]
+    assert times == sorted(times)
+
+
+def test_same_seed_gives_the_same_events_and_state(played):
+    again = Match(MatchConfig(seed=3))
+    _run(again, 40.0)
+    assert again.events == played.events
+    assert np.array_equal(_state(again), _state(played))
+
+
+def test_other_seed_gives_another_game(played):
+    other = Match(MatchConfig(seed=4))
+    _run(other, 40.0)
+    assert other.events != played.events
+
+
+@pytest.mark.slow
+def test_rewind_30_s_and_replay_reproduces_the_timeline_bit_for_bit():
+    match = Match(MatchConfig(seed=5))
+    _run(match, 40.0)
+    events, state, end = list(match.events), _state(match), match.time
+    match.seek(end - 30.0)
+    assert match.time == pytest.approx(end - 30.0, abs=0.002)
+    assert len(match.events) < len(events)
+    assert match.events == events[: len(match.events)]
+    _run(match, end - match.time)
+    assert match.time == end
+    assert match.events == events
+    assert np.array_equal(_state(match), state)
+
+
+def test_seek_outside_the_history_is_rejected_and_nothing_changes(played):
+    before = (played.time, len(played.events))
+    with pytest.raises(ValueError, match="outside the recorded history"):
+        played.seek(played.time + 5.0)
+    with pytest.raises(ValueError, match="outside the recorded history"):
+        played.seek(-1.0)
+    assert (played.time, len(played.events)) == before
+
+
+def test_parameter_change_is_an_event_and_takes_effect():
+    match = Match(MatchConfig(seed=1))
+    _run(match, 1.0)
+    match.set_param("gravity", False)
+    match.set_param("ball_speed", 1.5)
+    events = match.tick()
+    changes = [e for e in events if e["type"] == "param_change"]
+    assert [(c["name"], c["new"]) for c in changes] == [("gravity", False), ("ball_speed", 1.5)]
+    assert not match.physics.gravity_on and match.params.ball_speed == 1.5
+
+
+@pytest.mark.parametrize(("name", "value"), [("ball_speed", 5.0), ("gravity", "no"), ("warp", 1)])
+def test_bad_parameter_is_rejected_and_nothing_changes(name, value):
+    match = Match(MatchConfig(seed=1))
+    with pytest.raises(ValueError):
+        match.set_param(name, value)
+    assert match.params == MatchParams()
+    assert not [e for e in match.tick() if e["type"] == "param_change"]
+
+
+def test_physics_blow_up_voids_the_rally_and_play_goes_on():
+    match = Match(MatchConfig(seed=2))
+    _run(match, 2.0)
+    score = match.referee.score
+    match.physics.data.qvel[match.physics.dof_idx[0, 3]] = np.nan
+    events = match.tick()
+    assert [e["type"] for e in events if e["type"] == "rally_voided"] == ["rally_voided"]
+    assert match.referee.score == score
+    _run(match, 5.0)
+    assert np.isfinite(match.physics.data.qpos).all()
+    assert any(e["type"] == "serve" and e["time"] > match.time - 5.0 for e in match.events)
+
+
+def test_match_config_rejects_bad_games_count():
+    with pytest.raises(ValueError, match="`games`"):
+        MatchConfig(games=0)
