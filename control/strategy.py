@@ -144,11 +144,15 @@ class Strategy:
 
     # --- decisions ----------------------------------------------------------------------------
     def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
-        """Where the ball appears for `server`'s serve and its velocity: ``(pos [m], vel [m/s])``."""
+        """Where the ball appears for `server`'s serve and its velocity: ``(pos [m], vel [m/s])``.
+
+        Rising with gravity on (it comes back down through the hitting zone); at rest without.
+        """
         base = np.asarray(self.physics.cfg.bases[server], dtype=float)
         toward_net = -base / np.linalg.norm(base)
         pos = np.array([*(base + self.cfg.toss_reach * toward_net), self.cfg.toss_height])
-        return pos, np.array([0.0, 0.0, self.cfg.toss_speed])
+        rise = self.cfg.toss_speed if self.params.gravity else 0.0
+        return pos, np.array([0.0, 0.0, rise])
 
     def begin_serve(
         self, now: float, referee: RefereeState, rng: np.random.Generator
@@ -313,7 +317,10 @@ class Strategy:
             rest = ()  # A spike ends the possession's plan.
         target, T = self._target(intent, robot, icpt.pos, rng, feed)
         q, dq = self._arm_state(robot)
-        tries = [(d, f) for d in self.cfg.strike_delays for f in self.cfg.flight_time_factors]
+        delays = self.cfg.strike_delays
+        if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.
+            delays = tuple(d + 0.4 for d in delays)
+        tries = [(d, f) for d in delays for f in self.cfg.flight_time_factors]
         if intent == _PASS:  # Passes are hard for the arm; the spike is the fallback.
             tries = tries[: self.cfg.pass_tries]
         for delay, factor in tries:
