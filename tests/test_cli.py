@@ -76,3 +76,40 @@ def test_bench_physics_ends_with_one_json_line():
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout.strip().splitlines()[-1])
     assert summary["bench"] == "physics" and summary["steps_per_s_pd"] > 0
+
+
+def test_run_plays_a_short_game_writes_events_and_ends_with_a_summary(tmp_path):
+    events = tmp_path / "events.jsonl"
+    out = _spikeball(
+        "run", "--seed", "2", "--points-to-win", "1", "--events", str(events), timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    assert summary["games_finished"] == 1 and summary["points"] >= 1
+    assert set(summary) >= {"scores", "rallies", "touches", "mean_touches_per_point", "hit_success_rate",
+                            "voided_rallies", "sim_seconds", "wall_seconds", "realtime_factor"}  # fmt: skip
+    lines = [json.loads(line) for line in events.read_text().splitlines()]
+    assert lines[0]["type"] == "serve" and lines[-1]["type"] == "game_over"
+    assert "point" in out.stderr  # Progress: one line per point.
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--ball-speed", "5"], r"--ball-speed must be in [0.25, 3.0], got 5.0"),
+        (["--pass-probability", "1.5"], r"--pass-probability must be in [0.0, 1.0]"),
+        (["--points-to-win", "0"], r"--points-to-win must be an integer in [1, 99]"),
+        (["--games", "0"], r"--games must be an integer in [1, 10000]"),
+    ],
+)
+def test_run_rejects_out_of_range_values_naming_option_and_range(args, message, tmp_path):
+    events = tmp_path / "events.jsonl"
+    out = _spikeball("run", *args, "--events", str(events))
+    assert out.returncode == 2
+    assert message in out.stderr and "nothing started" in out.stderr
+    assert not events.exists()
+
+
+def test_run_rejects_an_unknown_option():
+    out = _spikeball("run", "--warp-speed", "9")
+    assert out.returncode != 0 and "warp-speed" in out.stdout + out.stderr
