@@ -263,6 +263,17 @@ class ArenaKinematics:
         return acc.vector.copy()
 
     # --- all arms, the control hot path ------------------------------------------------------
+    def update_kinematics(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Fill `jacobian`, `paddle_pose` and `bias_acc` of all four arms (not `minv`, `bias`).
+
+        Same layout as `update_dynamics`; about a third of its cost.
+        """
+        model, data = self.model, self.data
+        q, dq = q.reshape(-1), dq.reshape(-1)
+        pin.computeJointJacobians(model, data, q)
+        pin.forwardKinematics(model, data, q, dq, self._zero_acc)
+        self._update_frames()
+
     def update_dynamics(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Fill `minv`, `bias`, `jacobian`, `paddle_pose` and `bias_acc` of all four arms.
 
@@ -280,6 +291,10 @@ class ArenaKinematics:
         # acceleration) for the paddles' Jdot qdot (RNEA does not leave data.a set).
         self.bias.reshape(-1)[:] = pin.nonLinearEffects(model, data, q, dq)
         pin.forwardKinematics(model, data, q, dq, self._zero_acc)
+        self._update_frames()
+
+    def _update_frames(self) -> None:
+        model, data = self.model, self.data
         jac, pose, acc, o_m_f, cols = (
             self.jacobian,
             self.paddle_pose,

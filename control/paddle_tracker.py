@@ -41,6 +41,13 @@ class PaddleTracker:
         self._dq_col = self._dq[:, :, None]
         self._ddq_col = self._ddq[:, :, None]
         self._rows: list[int] = []
+        self._held: list[JointPlan | None] = [
+            None
+        ] * NUM_ROBOTS  # Plans whose final hold is written.
+
+    def reset(self) -> None:
+        """Forget which holds are already written (after the plans were replaced wholesale)."""
+        self._held = [None] * NUM_ROBOTS
 
     @property
     def reference(self) -> np.ndarray:
@@ -56,12 +63,20 @@ class PaddleTracker:
         ref, kin = self._ref, self.kin
         rows = self._rows
         rows.clear()
+        held = self._held
         for plan in plans:
-            plan.sample_into(t, ref[:, plan.robot])
-            rows.append(plan.robot)
+            r = plan.robot
+            if t >= plan.t_end:
+                if held[r] is plan:
+                    continue  # Holding still: its targets are already set.
+                held[r] = plan
+            else:
+                held[r] = None
+            plan.sample_into(t, ref[:, r])
+            rows.append(r)
         if not rows:
             return
-        kin.update_dynamics(self._q, self._dq)
+        kin.update_kinematics(self._q, self._dq)
         np.matmul(kin.jacobian, self._dq_col, out=self._vel)
         np.matmul(kin.jacobian, self._ddq_col, out=self._acc)
         vel, acc = self._vel[:, :, 0], self._acc[:, :, 0]

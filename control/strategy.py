@@ -141,6 +141,7 @@ class Strategy:
 
     def restore(self, state: StrategyState) -> None:
         self.state = state
+        self.tracker.reset()
 
     # --- decisions ----------------------------------------------------------------------------
     def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
