@@ -14,6 +14,7 @@ import tyro
 
 from server.bench import BenchBounce, BenchPhysics, run_bench_bounce, run_bench_physics
 from server.bench_control import BenchControl, run_bench_control
+from server.bench_match import BenchHistory, run_bench_history
 from server.bench_strike import BenchStrike, run_bench_strike
 from server.demo import Demo, run_demo
 from server.run import Run, run_matches
@@ -44,6 +45,7 @@ Command = (
     | Annotated[BenchBounce, tyro.conf.subcommand("bench-bounce")]
     | Annotated[BenchStrike, tyro.conf.subcommand("bench-strike")]
     | Annotated[BenchControl, tyro.conf.subcommand("bench-control")]
+    | Annotated[BenchHistory, tyro.conf.subcommand("bench-history")]
 )
 
 
@@ -55,6 +57,7 @@ RUNNERS = {
     BenchBounce: run_bench_bounce,
     BenchStrike: run_bench_strike,
     BenchControl: run_bench_control,
+    BenchHistory: run_bench_history,
 }
 
 

@@ -85,8 +85,12 @@ class MatchSnapshot:
 
     @property
     def nbytes(self) -> int:
-        extra = 0 if self.serve_state is None else self.serve_state.nbytes
-        return self.physics.nbytes + extra + 4096  # Referee, strategy, rng: small Python objects.
+        """Memory this snapshot adds [bytes]: the physics state plus its small Python objects.
+
+        Joint plans and the serve state are immutable and shared with neighbouring snapshots,
+        so they are not counted per snapshot (`spikeball bench history` measures the process).
+        """
+        return self.physics.nbytes + 1024
 
 
 class Match:
