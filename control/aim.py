@@ -14,6 +14,19 @@ from control.shot import compute_launch_velocity
 _REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
 
 
+def compute_falls_back(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> bool:
+    """Whether the net rebound of a ball landing at `land_pos` with `land_vel` comes down on the
+    set again (a fault: "the ball bounces and falls back onto the net or rim")."""
+    v = net.compute_exit_velocity(np.asarray(land_vel, dtype=float), np.array([0.0, 0.0, 1.0]))
+    pts = np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
+    above = pts[:, 2] > flight.net_height + flight.ball_radius
+    above[0] = True  # The landing point itself.
+    if above.all():
+        return False
+    first_low = int(np.argmin(above))
+    return math.hypot(*pts[first_low, :2]) < flight.net_radius + 2 * flight.ball_radius
+
+
 def compute_feed_score(
     land_pos, land_vel, zone: HittingZone, net: ImpactModel, flight: FlightConfig
 ) -> float:

@@ -46,6 +46,8 @@ class StrategyConfig:
     """Toss point height [m]."""
     toss_speed: float = 2.0
     """Upward speed of the tossed ball [m/s]."""
+    float_gap: float = 0.2
+    """Without gravity, the toss rests this far in front of the ready paddle face [m]."""
     serve_time: float = 0.45
     """Flight time of a serve to the net at ball speed 1 [s]."""
     spike_time: float = 0.4
@@ -147,13 +149,17 @@ class Strategy:
     def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
         """Where the ball appears for `server`'s serve and its velocity: ``(pos [m], vel [m/s])``.
 
-        Rising with gravity on (it comes back down through the hitting zone); at rest without.
+        Rising with gravity on (it comes back down through the hitting zone); without gravity at
+        rest `float_gap` in front of the server's ready paddle face.
         """
+        if not self.params.gravity:
+            # The ball waits in front of the ready paddle's face, where the arm pushes it.
+            pos, rot = self.kin.compute_paddle_transform(server, self.ready_q)
+            return pos + self.cfg.float_gap * rot[:, 2], np.zeros(3)
         base = np.asarray(self.physics.cfg.bases[server], dtype=float)
         toward_net = -base / np.linalg.norm(base)
         pos = np.array([*(base + self.cfg.toss_reach * toward_net), self.cfg.toss_height])
-        rise = self.cfg.toss_speed if self.params.gravity else 0.0
-        return pos, np.array([0.0, 0.0, rise])
+        return pos, np.array([0.0, 0.0, self.cfg.toss_speed])
 
     def begin_serve(
         self, now: float, referee: RefereeState, rng: np.random.Generator

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from control.aim import compute_falls_back
 from control.flight import FlightConfig
 from control.impact import ImpactModel
 from control.intercept import ArmTiming, HittingZone
@@ -96,10 +97,12 @@ def compute_spike_target(
     for x, y in candidates:
         p = np.array([x, y, z])
         v_land = compute_launch_velocity(hit_pos, p, T, flight.g_vec) + flight.g_vec * T
+        if compute_falls_back(p, v_land, net, flight):
+            continue  # A rebound back onto the set loses the point.
         score = compute_rebound_clearance(p, v_land, opponents, net, flight)
         if score > best_score + 1e-9:
             best, best_score = p, score
-    target = best.copy()
+    target = (best if best is not None else np.array([0.0, 0.0, z])).copy()
     target[:2] += rng.normal(0.0, cfg.aim_noise, 2)
     rho = math.hypot(target[0], target[1])
     if rho > r_max:
