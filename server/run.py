@@ -47,6 +47,15 @@ def summarize(match, wall: float) -> dict:
     touches = [e for e in events if e["type"] == "touch"]
     results = [e for e in events if e["type"] == "attempt_result"]
     rallies = sum(1 for e in events if e["type"] == "serve" and e["attempt"] == 1)
+    per_point, rally = [], 0
+    for e in events:
+        if e["type"] == "touch":
+            rally += 1
+        elif e["type"] == "point":
+            per_point.append(rally)
+            rally = 0
+        elif e["type"] == "rally_voided":
+            rally = 0
     scores = [list(s) for s in match.scores]
     if not match.finished:
         scores.append(list(match.referee.score))
@@ -62,6 +71,8 @@ def summarize(match, wall: float) -> dict:
         "hit_success_rate": round(sum(r["success"] for r in results) / len(results), 4)
         if results
         else 0.0,
+        "points_on_serve": sum(1 for n in per_point if n <= 1),
+        "points_on_return": sum(1 for n in per_point if n == 2),
         "voided_rallies": sum(1 for e in events if e["type"] == "rally_voided"),
         "point_reasons": _count(p["reason"] for p in points),
         "sim_seconds": round(sim, 3),
