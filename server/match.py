@@ -18,7 +18,7 @@ from control.strategy import Strategy, StrategyConfig
 from sim import ArenaConfig, Physics
 from sim.history import History, Keyframe
 from sim.params import MatchParams, compute_param_change
-from sim.physics import PhysicsSnapshot
+from sim.physics import PhysicsSnapshot, StepResult
 from sim.referee import (
     Phase,
     RefereeConfig,
@@ -157,9 +157,13 @@ class Match:
             )
         if self.referee.phase is Phase.DEAD_BALL and now >= self.next_serve - 1e-9:
             self._toss(now, out)
-        result = self.physics.step(
-            self.cfg.strategy.substeps, control=self.strategy.compute_torques
-        )
+        try:
+            result = self.physics.step(
+                self.cfg.strategy.substeps, control=self.strategy.compute_torques
+            )
+        except Exception as exc:  # A controller failure voids the rally like a blow-up.
+            log.exception("control step failed")
+            result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")
         self.tick_count += 1
         now = self.physics.time
         if result.diverged is not None:
@@ -171,8 +175,8 @@ class Match:
             if game_events and self.referee.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
                 self._after_point(now, out)
             elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS):
-                decisions = self.strategy.update(
-                    now, result.events, game_events, self.referee, self.rng
+                decisions = self._decide(
+                    self.strategy.update, now, result.events, game_events, self.referee, self.rng
                 )
                 self._start_attempts(decisions, out)
                 out.extend(decisions)
@@ -219,9 +223,18 @@ class Match:
         self.physics.set_ball(pos, vel)
         self.referee, events = begin_serve(self.referee, now)
         out.extend(events)
-        decisions = self.strategy.begin_serve(now, self.referee, self.rng)
+        decisions = self._decide(self.strategy.begin_serve, now, self.referee, self.rng)
         self._start_attempts(decisions, out)
         out.extend(decisions)
+
+    @staticmethod
+    def _decide(method, *args) -> list[dict]:
+        """Run a strategy decision; a failure there is logged and means no attempt."""
+        try:
+            return method(*args)
+        except Exception:
+            log.exception("strategy decision failed")
+            return []
 
     def _after_point(self, now: float, out: list[dict]) -> None:
         for attempt in list(self._attempts):

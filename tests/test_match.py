@@ -111,3 +111,22 @@ def test_physics_blow_up_voids_the_rally_and_play_goes_on():
 def test_match_config_rejects_bad_games_count():
     with pytest.raises(ValueError, match="`games`"):
         MatchConfig(games=0)
+
+
+def test_a_failing_controller_voids_the_rally_and_the_loop_survives(monkeypatch):
+    match = Match(MatchConfig(seed=2))
+    _run(match, 1.0)
+    real = match.strategy.compute_torques
+    calls = {"n": 0}
+
+    def flaky():
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise RuntimeError("injected controller fault")
+        return real()
+
+    monkeypatch.setattr(match.strategy, "compute_torques", flaky)
+    events = match.tick()
+    assert any(e["type"] == "rally_voided" and "injected" in e["reason"] for e in events)
+    _run(match, 3.0)
+    assert any(e["type"] == "serve" and e["time"] > 1.5 for e in match.events)
