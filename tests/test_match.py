@@ -129,4 +129,6 @@ def test_a_failing_controller_voids_the_rally_and_the_loop_survives(monkeypatch)
     events = match.tick()
     assert any(e["type"] == "rally_voided" and "injected" in e["reason"] for e in events)
     _run(match, 3.0)
-    assert any(e["type"] == "serve" and e["time"] > 1.5 for e in match.events)
+    voided_at = events[-1]["time"]
+    assert any(e["type"] == "serve" and e["time"] > voided_at for e in match.events)
+    assert any(e["type"] == "touch" and e["time"] > voided_at for e in match.events)
