@@ -14,38 +14,37 @@ from control.shot import compute_launch_velocity
 _REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
 
 
-def compute_falls_back(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> bool:
-    """Whether the net rebound of a ball landing at `land_pos` with `land_vel` comes down on the
-    set again (a fault: "the ball bounces and falls back onto the net or rim")."""
+def compute_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig):
+    """The net rebound of a ball landing at `land_pos` with `land_vel`, sampled every 10 ms for
+    1.5 s, up to its first return to the net's height: ``(points (n, 3) [m], falls_back)`` where
+    `falls_back` says it comes down on the set again (a fault: "the ball bounces and falls back
+    onto the net or rim")."""
     v = net.compute_exit_velocity(np.asarray(land_vel, dtype=float), np.array([0.0, 0.0, 1.0]))
     pts = np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
     above = pts[:, 2] > flight.net_height + flight.ball_radius
     above[0] = True  # The landing point itself.
     if above.all():
-        return False
+        return pts, False
     first_low = int(np.argmin(above))
-    return math.hypot(*pts[first_low, :2]) < flight.net_radius + 2 * flight.ball_radius
+    falls_back = math.hypot(*pts[first_low, :2]) < flight.net_radius + 2 * flight.ball_radius
+    return pts[:first_low], falls_back
+
+
+def compute_falls_back(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> bool:
+    """Whether the net rebound of a ball landing at `land_pos` with `land_vel` comes down on the
+    set again."""
+    return compute_rebound(land_pos, land_vel, net, flight)[1]
 
 
 def compute_feed_score(
     land_pos, land_vel, zone: HittingZone, net: ImpactModel, flight: FlightConfig
 ) -> float:
     """How well the net rebound of a ball landing at `land_pos` with `land_vel` suits `zone` (>= 0
-    is good, larger is better): minus the distance [m] between the rebound and the middle of the
-    zone (mid radius, mid height), over the rebound's first 1.5 s."""
-    v = net.compute_exit_velocity(np.asarray(land_vel, dtype=float), np.array([0.0, 0.0, 1.0]))
-    pts = np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
-    above = pts[:, 2] > flight.net_height + flight.ball_radius
-    above[0] = True  # The landing point itself.
-    # A rebound that comes down on the set again is a fault ("falls back onto the net or rim").
-    first_low = int(np.argmin(above)) if not above.all() else len(pts)
-    if (
-        first_low < len(pts)
-        and math.hypot(*pts[first_low, :2]) < flight.net_radius + 2 * flight.ball_radius
-    ):
-        return -math.inf
-    pts = pts[:first_low]
-    if not len(pts):
+    is good, larger is better): one minus the least normalised distance between the rebound and
+    the middle of the zone (mid radius, mid height) over its first 1.5 s; ``-inf`` when the
+    rebound falls back onto the set."""
+    pts, falls_back = compute_rebound(land_pos, land_vel, net, flight)
+    if falls_back or not len(pts):
         return -math.inf
     rho = np.hypot(pts[:, 0] - zone.center[0], pts[:, 1] - zone.center[1])
     rho_mid = 0.5 * (zone.r_min + zone.r_max)
