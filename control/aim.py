@@ -93,3 +93,27 @@ def compute_feed_target(
     if rho > r_max:
         target[:2] *= r_max / rho
     return target, best_score
+
+
+def compute_best_feed_target(
+    hit_pos,
+    *,
+    zones,
+    flight_time: float,
+    net: ImpactModel,
+    flight: FlightConfig,
+    rng: np.random.Generator,
+    aim_noise: float,
+) -> np.ndarray:
+    """`compute_feed_target` for each of `zones` (in order); the target that suits its zone best."""
+    best = None
+    for zone in zones:
+        target, score = compute_feed_target(
+            hit_pos, zone=zone, flight_time=flight_time, net=net, flight=flight, rng=rng,
+            aim_noise=aim_noise,
+        )  # fmt: skip
+        if best is None or score > best[1]:
+            best = (target, score)
+    if best is None:
+        raise ValueError("`zones` must name at least one hitting zone")
+    return best[0]

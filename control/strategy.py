@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from control.aim import compute_feed_target
+from control.aim import compute_best_feed_target
 from control.arm_plan import ArmPlanner, JointPlan, PaddleTracker, PlanFailure
 from control.flight import build_flight_config, compute_flight
 from control.impact import identify_impact_model
@@ -24,6 +24,7 @@ from control.kinematics import ArenaKinematics
 from control.osc import OperationalSpaceController
 from control.replay import ContactReplay
 from control.shot import NoStrike, StrikeState, plan_strike
+from control.strategy_config import StrategyConfig
 from control.targets import TargetConfig, compute_pass_target, compute_spike_target
 from sim import NUM_ROBOTS, ROBOT_TEAM, ContactKind, Physics
 from sim.arena import NET_SURFACE, paddle_geom_name
@@ -32,50 +33,6 @@ from sim.params import MatchParams
 from sim.referee import Phase, RefereeState
 
 _SPIKE, _PASS, _SERVE = "spike", "pass", "serve"
-
-
-@dataclass(frozen=True, kw_only=True)
-class StrategyConfig:
-    """How the robots play."""
-
-    substeps: int = 1
-    """Physics substeps per control step (1 ms each by default)."""
-    toss_reach: float = 0.55
-    """Toss point: distance from the server's base axis toward the net [m]."""
-    toss_height: float = 0.75
-    """Toss point height [m]."""
-    toss_speed: float = 2.0
-    """Upward speed of the tossed ball [m/s]."""
-    float_gap: float = 0.2
-    """Without gravity, the toss rests this far in front of the ready paddle face [m]."""
-    serve_time: float = 0.45
-    """Flight time of a serve to the net at ball speed 1 [s]."""
-    spike_time: float = 0.4
-    """Flight time of a spike to the net at ball speed 1 [s]."""
-    pass_time: float = 0.6
-    """Preferred flight time of a pass [s]."""
-    kill_probability: float = 0.15
-    """Share of spikes aimed away from both opponents; the others feed an opponent's zone."""
-    flight_time_factors: tuple[float, ...] = (1.0, 1.3, 1.6)
-    """Flight times tried (factors of the wanted one) until the arm accepts a strike."""
-    strike_delays: tuple[float, ...] = (0.0, 0.08, 0.16, 0.24)
-    """Delays of the earliest strike time tried until the arm accepts a strike [s]."""
-    arm_latency: float = 0.12
-    """Arm reaction time assumed by the intercept [s]."""
-    arm_speed: float = 1.2
-    """Average paddle speed assumed by the intercept [m/s]."""
-    pass_tries: int = 4
-    """Most (delay, flight time) pairs tried for a pass before falling back to a spike."""
-    replan_error: float = 0.02
-    """Re-plan when the ball strays this far from where the strike expects it [m]."""
-    settle_time: float = 0.6
-    """Duration of a move back to the ready pose [s]."""
-
-    def __post_init__(self) -> None:
-        if not 1 <= self.substeps <= 10:
-            raise ValueError(f"`substeps` must be in [1, 10], got {self.substeps}")
-        if not 0.0 <= self.kill_probability <= 1.0:
-            raise ValueError(f"`kill_probability` must be in [0, 1], got {self.kill_probability}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -282,16 +239,12 @@ class Strategy:
                 hit_pos, opponents=[self.zones[r] for r in opponents], net=self.net_model,
                 flight=self.flight, rng=rng, cfg=cfg,
             )  # fmt: skip
-        best = None
-        for who in [feed] if feed is not None else opponents:
-            target, score = compute_feed_target(
-                hit_pos, zone=self.zones[who], flight_time=T, net=self.net_model,
-                flight=self.flight, rng=rng, aim_noise=p.aim_noise,
-            )  # fmt: skip
-            if best is None or score > best[1]:
-                best = (target, score)
-        assert best is not None
-        return best[0], T
+        zones = [self.zones[r] for r in ([feed] if feed is not None else opponents)]
+        target = compute_best_feed_target(
+            hit_pos, zones=zones, flight_time=T, net=self.net_model, flight=self.flight, rng=rng,
+            aim_noise=p.aim_noise,
+        )  # fmt: skip
+        return target, T
 
     def _plan_touch(self, now, eligible, intent, rest, rng, feed: int | None = None) -> list[dict]:
         physics = self.physics

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from control.strategy import Strategy, StrategyConfig
+from server.attempts import AttemptLog
 from sim import ArenaConfig, Physics
 from sim.history import History, Keyframe
 from sim.params import MatchParams, compute_param_change
@@ -119,7 +120,8 @@ class Match:
         """Final (red, blue) score of each finished game."""
         self.next_serve = self.cfg.serve_pause
         self._serve_state: PhysicsSnapshot | None = None
-        self._attempts: list[dict] = []
+        net = self.cfg.arena.net
+        self.attempts = AttemptLog(rim_inner=net.radius - net.rim_radius)
         self._commands: list[tuple[str, Any]] = []
         self._publish = publish
         self.physics.set_gravity(self.params.gravity)
@@ -171,14 +173,14 @@ class Match:
         else:
             self.referee, game_events = update_referee(self.referee, result.events, now)
             out.extend(game_events)
-            self._track_attempt(game_events, out)
+            self.attempts.update(game_events, now, out)
             if game_events and self.referee.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
                 self._after_point(now, out)
             elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS):
                 decisions = self._decide(
                     self.strategy.update, now, result.events, game_events, self.referee, self.rng
                 )
-                self._start_attempts(decisions, out)
+                self.attempts.update_started(decisions)
                 out.extend(decisions)
         self.events.extend(out)
         if self._publish is not None and out:
@@ -224,7 +226,7 @@ class Match:
         self.referee, events = begin_serve(self.referee, now)
         out.extend(events)
         decisions = self._decide(self.strategy.begin_serve, now, self.referee, self.rng)
-        self._start_attempts(decisions, out)
+        self.attempts.update_started(decisions)
         out.extend(decisions)
 
     @staticmethod
@@ -237,8 +239,7 @@ class Match:
             return []
 
     def _after_point(self, now: float, out: list[dict]) -> None:
-        for attempt in list(self._attempts):
-            self._finish_attempt(attempt, None, out)
+        self.attempts.update_rally_over(now, out)
         self.strategy.end_rally(now)
         self.next_serve = now + self.cfg.serve_pause
         if self.referee.phase is Phase.GAME_OVER:
@@ -259,50 +260,9 @@ class Match:
         self.physics.set_ball(self._parked_ball())
         self.referee = void_rally(self.referee)
         self.strategy.end_rally(now)
-        self._attempts = []
+        self.attempts.open = []
         self.next_serve = now + self.cfg.serve_pause
         out.append({"type": "rally_voided", "time": now, "reason": reason})
-
-    # --- hit success bookkeeping ---------------------------------------------------------------
-    def _start_attempts(self, events: list[dict], out: list[dict]) -> None:
-        for event in events:
-            if event["type"] == "attempt":
-                # A re-plan supersedes the attempts whose robot has not touched the ball yet.
-                self._attempts = [a for a in self._attempts if a["touched"]]
-                self._attempts.append(dict(event, touched=False))
-
-    def _track_attempt(self, game_events: list[dict], out: list[dict]) -> None:
-        """An attempt succeeds when its robot touches the ball and the next contact is what the
-        intent planned: the net inside the rim (spike, serve) or the partner's touch (pass)."""
-        for event in game_events:
-            kind = event["type"]
-            if kind not in ("touch", "net", "rim", "ground"):
-                continue
-            for attempt in list(self._attempts):
-                if attempt["touched"]:
-                    self._finish_attempt(attempt, event, out)
-                elif kind == "touch" and event["robot"] == attempt["robot"]:
-                    attempt["touched"] = True
-                    event["intent"], event["target"] = attempt["intent"], attempt["target"]
-
-    def _finish_attempt(self, attempt: dict, next_event: dict | None, out: list[dict]) -> None:
-        self._attempts.remove(attempt)
-        ok = False
-        if attempt["touched"] and next_event is not None:
-            if attempt["intent"] in ("spike", "serve"):
-                ok = (
-                    next_event["type"] == "net"
-                    and math.hypot(*next_event["pos"][:2]) < self._rim_inner
-                )
-            else:
-                ok = next_event["type"] == "touch" and next_event["robot"] == 3 - attempt["robot"]
-        out.append({"type": "attempt_result", "time": self.physics.time, "robot": attempt["robot"],
-                    "intent": attempt["intent"], "touched": attempt["touched"], "success": ok})  # fmt: skip
-
-    @property
-    def _rim_inner(self) -> float:
-        net = self.cfg.arena.net
-        return net.radius - net.rim_radius
 
     # --- snapshots and seeking -----------------------------------------------------------------
     def snapshot(self) -> MatchSnapshot:
@@ -318,7 +278,7 @@ class Match:
             scores=self.scores,
             next_serve=self.next_serve,
             serve_state=self._serve_state,
-            attempts=tuple(dict(a) for a in self._attempts),
+            attempts=tuple(dict(a) for a in self.attempts.open),
             n_events=len(self.events),
         )
 
@@ -333,7 +293,7 @@ class Match:
         self.strategy.update_params(self.params)
         self.game, self.scores, self.next_serve = snap.game, snap.scores, snap.next_serve
         self._serve_state = snap.serve_state
-        self._attempts = [dict(a) for a in snap.attempts]
+        self.attempts.open = [dict(a) for a in snap.attempts]
         del self.events[snap.n_events :]
         self._commands.clear()
 
