@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from sim import NUM_ROBOTS, ArenaConfig, paddle_site_name
+from sim.config import check_vector
 from sim.constants import ARM_JOINTS, check_robot, robot_prefix
 from sim.panda import find_panda_urdf
 
@@ -191,12 +192,7 @@ class ArenaKinematics:
     # --- validation --------------------------------------------------------------------------
     @staticmethod
     def _check_q(q, name: str = "q") -> np.ndarray:
-        arr = np.asarray(q, dtype=float)
-        if arr.shape != (NQ,):
-            raise ValueError(f"`{name}` must have shape ({NQ},), got {arr.shape}")
-        if not np.isfinite(arr).all():
-            raise ValueError(f"`{name}` must be finite, got {arr}")
-        return arr
+        return check_vector(name, q, NQ)
 
     # --- one arm (planning, tests) -----------------------------------------------------------
     def update_gravity(self, on: bool) -> None:

@@ -12,16 +12,8 @@ import numpy as np
 
 from control.rotations import compute_quat_to_mat
 from sim import NUM_ROBOTS
+from sim.config import check_vector
 from sim.constants import check_robot
-
-
-def _vector(name: str, value, size: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (size,):
-        raise ValueError(f"`{name}` must have shape ({size},), got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"`{name}` must be finite, got {arr}")
-    return arr
 
 
 class PaddleTargets:
@@ -58,7 +50,7 @@ class PaddleTargets:
     def compute_clamped(self, robot: int, pos) -> tuple[np.ndarray, bool]:
         """`pos` [m] moved to the nearest point of `robot`'s workspace, and whether it moved."""
         check_robot(robot)
-        p = _vector("pos", pos, 3).copy()
+        p = check_vector("pos", pos, 3).copy()
         moved = False
         offset = p - self.shoulders[robot]
         dist = float(np.linalg.norm(offset))
@@ -100,7 +92,7 @@ class PaddleTargets:
         if (wxyz is None) == (rot is None):
             raise ValueError("give exactly one of `wxyz` and `rot`")
         if rot is None:
-            quat = _vector("wxyz", wxyz, 4)
+            quat = check_vector("wxyz", wxyz, 4)
             if not 0.5 < np.linalg.norm(quat) < 2.0:
                 raise ValueError(f"`wxyz` must be a unit quaternion, got {quat}")
             r = compute_quat_to_mat(quat)
@@ -110,8 +102,8 @@ class PaddleTargets:
                 raise ValueError(f"`rot` must be a finite (3, 3) matrix, got {r!r}")
             if np.abs(r.T @ r - np.eye(3)).max() > 1e-6:
                 raise ValueError("`rot` must be a rotation matrix")
-        v = np.concatenate([_vector("vel", vel, 3), _vector("angvel", angvel, 3)])
-        a = np.concatenate([_vector("acc", acc, 3), _vector("angacc", angacc, 3)])
+        v = np.concatenate([check_vector("vel", vel, 3), check_vector("angvel", angvel, 3)])
+        a = np.concatenate([check_vector("acc", acc, 3), check_vector("angacc", angacc, 3)])
         p, moved = self.compute_clamped(robot, pos)
         if moved:  # A clamped target is held still: its velocity would drive further out.
             v[:] = 0.0
@@ -123,4 +115,4 @@ class PaddleTargets:
     def set_posture(self, robot: int, q) -> None:
         """Set `robot`'s null-space joint posture `q` (7,) [rad]."""
         check_robot(robot)
-        self.posture[robot] = _vector("q", q, 7)
+        self.posture[robot] = check_vector("q", q, 7)

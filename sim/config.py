@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from sim.constants import NUM_ROBOTS
 
 
@@ -18,6 +20,17 @@ def check_positive(name: str, value: float) -> None:
     """Raise ``ValueError`` naming `name` unless `value` is finite and > 0."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise ValueError(f"`{name}` must be a finite number > 0, got {value!r}")
+
+
+def check_vector(name: str, value, size: int) -> np.ndarray:
+    """`value` as a float array of shape (`size`,); ``ValueError`` naming `name` unless it has
+    that shape and only finite numbers."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,):
+        raise ValueError(f"`{name}` must have shape ({size},), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"`{name}` must be finite, got {arr}")
+    return arr
 
 
 @dataclass(frozen=True, kw_only=True)
