@@ -15,17 +15,17 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from control.aim import compute_best_feed_target
-from control.arm_plan import ArmPlanner, JointPlan, PaddleTracker, PlanFailure
-from control.flight import build_flight_config, compute_flight
-from control.impact import identify_impact_model
-from control.intercept import ArmTiming, build_hitting_zones, compute_intercept
+from control.arm.osc import OperationalSpaceController
+from control.arm.planner import ArmPlanner, JointPlan, PaddleTracker, PlanFailure
+from control.ball.aim import compute_best_feed_target
+from control.ball.flight import build_flight_config, compute_flight
+from control.ball.impact import identify_impact_model
+from control.ball.intercept import ArmTiming, build_hitting_zones, compute_intercept
+from control.ball.net_replay import ContactReplay
+from control.ball.strike import NoStrike, StrikeState, plan_strike
+from control.ball.targets import TargetConfig, compute_pass_target, compute_spike_target
 from control.kinematics import ArenaKinematics
-from control.osc import OperationalSpaceController
-from control.replay import ContactReplay
-from control.shot import NoStrike, StrikeState, plan_strike
 from control.strategy_config import StrategyConfig
-from control.targets import TargetConfig, compute_pass_target, compute_spike_target
 from sim import NUM_ROBOTS, ROBOT_TEAM, ContactKind, Physics
 from sim.arena import NET_SURFACE, paddle_geom_name
 from sim.constants import Team, team_robots

@@ -1,10 +1,13 @@
 """spikeball: the command line.
 
 Every subcommand is a frozen dataclass; tyro turns their fields into options and ``--help``.
+Each dataclass checks its own fields (``check``, called once argv is parsed); a bad value ends the
+command with exit code 2 and one line naming the option and what it allows, before anything starts.
 """
 
 from __future__ import annotations
 
+import re
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,10 +15,7 @@ from typing import Annotated
 
 import tyro
 
-from server.bench import BenchBounce, BenchPhysics, run_bench_bounce, run_bench_physics
-from server.bench_control import BenchControl, run_bench_control
-from server.bench_match import BenchHistory, run_bench_history
-from server.bench_strike import BenchStrike, run_bench_strike
+from server.bench import Bench, run_bench
 from server.demo import Demo, run_demo
 from server.run import Run, run_matches
 
@@ -25,7 +25,14 @@ class Model:
     """Write the arena as MJCF that plain ``mujoco.MjModel.from_xml_path`` loads."""
 
     out: Path = Path("spikeball_arena.xml")
-    """Output MJCF file."""
+    """Output MJCF file (.xml, in an existing folder)."""
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        if self.out.suffix.lower() != ".xml":
+            raise ValueError(f"`out` must end in .xml, got {str(self.out)!r}")
+        if not self.out.parent.is_dir():
+            raise ValueError(f"`out` folder {str(self.out.parent)!r} does not exist")
 
 
 def run_model(cmd: Model) -> int:
@@ -41,33 +48,27 @@ Command = (
     Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[Model, tyro.conf.subcommand("model")]
     | Annotated[Demo, tyro.conf.subcommand("demo")]
-    | Annotated[BenchPhysics, tyro.conf.subcommand("bench-physics")]
-    | Annotated[BenchBounce, tyro.conf.subcommand("bench-bounce")]
-    | Annotated[BenchStrike, tyro.conf.subcommand("bench-strike")]
-    | Annotated[BenchControl, tyro.conf.subcommand("bench-control")]
-    | Annotated[BenchHistory, tyro.conf.subcommand("bench-history")]
+    | Annotated[Bench, tyro.conf.subcommand("bench")]
 )
 
+RUNNERS = {Run: run_matches, Model: run_model, Demo: run_demo, Bench: run_bench}
 
-RUNNERS = {
-    Run: run_matches,
-    Model: run_model,
-    Demo: run_demo,
-    BenchPhysics: run_bench_physics,
-    BenchBounce: run_bench_bounce,
-    BenchStrike: run_bench_strike,
-    BenchControl: run_bench_control,
-    BenchHistory: run_bench_history,
-}
+
+def compute_usage_message(exc: ValueError) -> str:
+    """A validation message with field names (```name```) spelled as options (``--name``)."""
+    return re.sub(r"`(\w+)`", lambda m: "--" + m.group(1).replace("_", "-"), str(exc))
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``spikeball`` console script."""
+    """Entry point of the ``spikeball`` console script; returns the exit code."""
     args = list(sys.argv[1:] if argv is None else argv)
-    # `spikeball bench NAME` is spelled as two words; tyro sees one subcommand `bench-NAME`.
-    if len(args) >= 2 and args[0] == "bench" and not args[1].startswith("-"):
-        args = [f"bench-{args[1]}", *args[2:]]
-    cmd = tyro.cli(Command, args=args, prog="spikeball")  # type: ignore[arg-type]
+    name = " ".join(a for a in args[:2] if not a.startswith("-")) or "spikeball"
+    cmd = tyro.cli(Command, args=args, prog="spikeball")  # type: ignore[call-overload]
+    try:
+        cmd.check()
+    except ValueError as exc:
+        print(f"spikeball {name}: {compute_usage_message(exc)}; nothing started", file=sys.stderr)
+        return 2
     return RUNNERS[type(cmd)](cmd)
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from sim.config import check_range
+
 
 @dataclass(frozen=True, kw_only=True)
 class Demo:
@@ -15,16 +17,17 @@ class Demo:
     drop_height: float = 1.524
     """Height of the ball's bottom above the ground at release [m] (official 5 ft test)."""
 
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        check_range("seconds", self.seconds, 0.001, 600.0)
+        check_range("drop_height", self.drop_height, 0.3, 5.0)
+
 
 def run_demo(cmd: Demo) -> int:
     """Run the demo and print each contact and the bounce height."""
     from control import JointPD
     from sim import ContactKind, Physics
 
-    if not 0.3 <= cmd.drop_height <= 5.0:
-        raise SystemExit(f"--drop-height must be in [0.3, 5.0] m, got {cmd.drop_height}")
-    if not 0.0 < cmd.seconds <= 600.0:
-        raise SystemExit(f"--seconds must be in (0, 600] s, got {cmd.seconds}")
     physics = Physics()
     pd = JointPD(physics)
     radius = physics.cfg.ball.radius

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
-import re
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from server.match import Match, MatchConfig
 from server.pacing import Pacer
+from sim.config import check_range
+from sim.params import MatchParams
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -38,6 +40,22 @@ class Run:
     """Stop after this much simulated time even if games are unfinished [s]."""
     quiet: bool = False
     """No progress lines."""
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        self.match_config()
+        check_range("max_sim_time", self.max_sim_time, 0.001, 1e7)
+        if self.events is not None and not self.events.parent.is_dir():
+            raise ValueError(f"`events` folder {str(self.events.parent)!r} does not exist")
+
+    def match_config(self) -> MatchConfig:
+        """The match these options describe (``ValueError`` naming a bad one)."""
+        params = MatchParams(
+            ball_speed=self.ball_speed, gravity=self.gravity, pass_probability=self.pass_probability,
+            aim_noise=self.aim_noise, realtime_factor=self.realtime_factor,
+            points_to_win=self.points_to_win,
+        )  # fmt: skip
+        return MatchConfig(seed=self.seed, games=self.games, params=params)
 
 
 def summarize(match, wall: float) -> dict:
@@ -90,27 +108,8 @@ def _count(items) -> dict:
 
 def run_matches(cmd: Run) -> int:
     """Build the match from `cmd`, play it, print progress and the summary."""
-    from server.match import Match, MatchConfig
-    from sim.params import MatchParams
-
-    try:
-        params = MatchParams(
-            ball_speed=cmd.ball_speed, gravity=cmd.gravity, pass_probability=cmd.pass_probability,
-            aim_noise=cmd.aim_noise, realtime_factor=cmd.realtime_factor, points_to_win=cmd.points_to_win,
-        )  # fmt: skip
-        cfg = MatchConfig(seed=cmd.seed, games=cmd.games, params=params)
-    except ValueError as exc:
-        message = re.sub(r"`(\w+)`", lambda m: "--" + m.group(1).replace("_", "-"), str(exc))
-        print(f"spikeball run: {message}; nothing started", file=sys.stderr)
-        return 2
-    if cmd.events is not None and not cmd.events.parent.is_dir():
-        print(
-            f"spikeball run: --events folder {str(cmd.events.parent)!r} does not exist",
-            file=sys.stderr,
-        )
-        return 2
     sink = cmd.events.open("w") if cmd.events is not None else None
-    match = Match(cfg)
+    match = Match(cmd.match_config())
     pacer = Pacer()
     start = time.perf_counter()
     try:

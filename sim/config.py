@@ -16,6 +16,12 @@ def check_range(name: str, value: float, low: float, high: float) -> None:
         raise ValueError(f"`{name}` must be in [{low}, {high}], got {value!r}")
 
 
+def check_count(name: str, value: int, low: int, high: int) -> None:
+    """Raise ``ValueError`` naming `name` unless `value` is an integer in ``[low, high]``."""
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise ValueError(f"`{name}` must be an integer in [{low}, {high}], got {value!r}")
+
+
 def check_positive(name: str, value: float) -> None:
     """Raise ``ValueError`` naming `name` unless `value` is finite and > 0."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):

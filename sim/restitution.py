@@ -4,17 +4,10 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import mujoco
-import numpy as np
 
 from sim.config import check_positive, check_range
-
-if TYPE_CHECKING:
-    from sim.contacts import ContactKind
-    from sim.physics import Physics
 
 _PROBE_SPEED = 4.0  # Impact speed of the calibration drop [m/s].
 _PROBE_RADIUS = 0.05  # Radius of the calibration ball [m].
@@ -78,32 +71,3 @@ def compute_restitution_solref(
         else:
             high = damping
     return (-stiffness, -damping)
-
-
-def measure_rebound(
-    physics: Physics,
-    pos,
-    kind: ContactKind,
-    *,
-    control: Callable[[], np.ndarray] | None = None,
-    seconds: float = 3.0,
-) -> float:
-    """Drop the ball from rest at `pos` in the arena; the peak height of the ball's centre after
-    its first bounce off `kind` [m] (``-inf`` when it never leaves that contact).
-
-    `control` drives the arms during the drop (see `Physics.step`).
-    """
-    physics.set_ball(pos)
-    peak, left = -math.inf, False
-    for _ in range(round(seconds / physics.model.opt.timestep)):
-        result = physics.step(1, control=control)
-        for event in result.events:
-            if event.kind == kind and not event.begin:
-                left = True
-            elif event.begin and left:
-                return peak
-        if left:
-            if physics.ball_vel()[2] < 0:
-                return peak
-            peak = max(peak, float(physics.ball_pos()[2]))
-    return peak

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from control import JointPD
-from server.bench import PADDLE_UP_Q
+from server.bench.bounce import PADDLE_UP_Q
 from sim import ContactKind, Physics, paddle_site_name
 from sim.config import ArenaConfig, PaddleConfig
-from sim.restitution import compute_restitution_solref, measure_rebound, measure_restitution
+from sim.drop_test import measure_rebound
+from sim.restitution import compute_restitution_solref, measure_restitution
 
 
 def test_net_rebounds_a_ball_dropped_from_5_feet_about_20_inches(physics):

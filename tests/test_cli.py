@@ -18,11 +18,23 @@ def _spikeball(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
     )
 
 
-def test_help_lists_every_subcommand():
+def test_help_lists_every_subcommand_and_every_benchmark():
     out = _spikeball("--help")
     assert out.returncode == 0
-    for name in ("model", "demo", "bench-physics"):
+    for name in ("run", "model", "demo", "bench"):
         assert name in out.stdout
+    out = _spikeball("bench", "--help")
+    assert out.returncode == 0
+    assert "{physics,bounce,control,strike,history}" in out.stdout
+    assert "bench-physics" not in out.stdout
+
+
+def test_python_dash_m_server_is_the_command_line():
+    out = subprocess.run(
+        [sys.executable, "-m", "server", "bench", "physics", "--help"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert out.returncode == 0 and "--steps" in out.stdout
 
 
 def test_model_writes_mjcf_that_plain_mujoco_loads_in_another_process(tmp_path, mj_model):
@@ -53,9 +65,40 @@ def test_model_writes_mjcf_that_plain_mujoco_loads_in_another_process(tmp_path, 
 
 
 def test_model_rejects_an_output_that_is_not_xml(tmp_path, capsys):
-    with pytest.raises(ValueError, match="`out` must end in .xml"):
-        main(["model", "--out", str(tmp_path / "arena.txt")])
+    assert main(["model", "--out", str(tmp_path / "arena.txt")]) == 2
+    assert "--out must end in .xml" in capsys.readouterr().err
     assert not (tmp_path / "arena.txt").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["demo", "--seconds", "0"],
+            "spikeball demo: --seconds must be in [0.001, 600.0], got 0.0",
+        ),
+        (["demo", "--drop-height", "9"], "--drop-height must be in [0.3, 5.0], got 9.0"),
+        (
+            ["bench", "physics", "--steps", "0"],
+            "spikeball bench physics: --steps must be an integer",
+        ),
+        (["bench", "history", "--seeks", "0"], "--seeks must be an integer in [1, 10000], got 0"),
+        (["bench", "control", "--robot", "4"], "--robot must be an integer in [0, 3], got 4"),
+        (["bench", "strike", "--drops", "-1"], "--drops must be an integer in [1, 100000]"),
+        (["bench", "bounce", "--paddle-drop", "nan"], "--paddle-drop must be in [0.05, 2.0]"),
+        (["run", "--max-sim-time", "-1"], "spikeball run: --max-sim-time must be in"),
+        (
+            ["model", "--out", "/no/such/folder/a.xml"],
+            "--out folder '/no/such/folder' does not exist",
+        ),
+    ],
+)
+def test_every_command_rejects_a_bad_option_in_one_line_with_exit_code_2(args, message):
+    out = _spikeball(*args)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], out.stderr
+    assert "Traceback" not in out.stderr and out.stdout == ""
 
 
 def test_unknown_option_is_rejected_naming_it():

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from control.flight import build_flight_config, compute_flight
-from control.impact import identify_impact_model
-from control.replay import ContactReplay
+from control.ball.flight import build_flight_config, compute_flight
+from control.ball.impact import identify_impact_model
+from control.ball.net_replay import ContactReplay
 from sim import ArenaConfig, ContactKind, Physics
 from sim.arena import NET_SURFACE
 

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from control.flight import build_flight_config, compute_flight
-from control.intercept import (
+from control.ball.flight import build_flight_config, compute_flight
+from control.ball.intercept import (
     ArmTiming,
     HittingZone,
     build_hitting_zones,

@@ -9,11 +9,11 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from control.flight import build_flight_config, compute_flight
-from control.impact import ImpactModel, identify_impact_model
-from control.intercept import build_hitting_zones
-from control.replay import ContactReplay
-from control.shot import (
+from control.ball.flight import build_flight_config, compute_flight
+from control.ball.impact import ImpactModel, identify_impact_model
+from control.ball.intercept import build_hitting_zones
+from control.ball.net_replay import ContactReplay
+from control.ball.strike import (
     NoStrike,
     StrikeState,
     compute_face_wxyz,
@@ -22,8 +22,12 @@ from control.shot import (
     compute_mirror_law,
     plan_strike,
 )
-from control.targets import compute_pass_target, compute_rebound_clearance, compute_spike_target
-from server.bench_strike import measure_strikes
+from control.ball.targets import (
+    compute_pass_target,
+    compute_rebound_clearance,
+    compute_spike_target,
+)
+from server.bench.strike import measure_strikes
 from sim import ArenaConfig
 from sim.arena import NET_SURFACE, paddle_geom_name
 

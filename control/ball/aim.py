@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
-from control.flight import FlightConfig
-from control.impact import ImpactModel
-from control.intercept import HittingZone
-from control.shot import compute_launch_velocity
+from control.ball.flight import FlightConfig
+from control.ball.impact import ImpactModel
+from control.ball.intercept import HittingZone
+from control.ball.strike import compute_launch_velocity
 
 _REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
 

@@ -1,6 +1,6 @@
 """A robot-free copy of the arena that integrates the ball through its contacts with the set.
 
-Between contacts the ball's flight is closed form (`control.flight`); a spring contact on a 1 ms
+Between contacts the ball's flight is closed form (`control.ball.flight`); a spring contact on a 1 ms
 grid, however, has an outcome that depends on where between two steps it begins, so no fixed
 restitution reproduces MuJoCo to the millimetre. `ContactReplay` steps the few milliseconds of a
 contact in a copy of the arena without the arms: same geoms, solver and options, so the result is

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from control.impact import ImpactModel
-from control.replay import ContactReplay
+from control.ball.impact import ImpactModel
+from control.ball.net_replay import ContactReplay
 from sim.config import ArenaConfig
 
 

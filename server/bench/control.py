@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from sim.config import check_count, check_range
+
 
 @dataclass(frozen=True, kw_only=True)
 class BenchControl:
@@ -54,6 +56,20 @@ class BenchControl:
     """Arrival tolerance on the paddle normal [deg]."""
     speed_tolerance: float = 0.2
     """Arrival tolerance on the paddle velocity [m/s]."""
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        check_count("strikes", self.strikes, 1, 100_000)
+        check_count("seed", self.seed, 0, 2**63 - 1)
+        check_count("robot", self.robot, 0, 3)
+        for low, high in (("min_radius", "max_radius"), ("min_height", "max_height"),
+                          ("min_time", "max_time")):  # fmt: skip
+            check_range(low, getattr(self, low), 0.0, 10.0)
+            check_range(high, getattr(self, high), getattr(self, low), 10.0)
+        for name in ("max_azimuth", "max_normal_angle"):
+            check_range(name, getattr(self, name), 0.0, 180.0)
+        for name in ("max_speed", "pos_tolerance", "angle_tolerance", "speed_tolerance"):
+            check_range(name, getattr(self, name), 1e-6, 100.0)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -11,7 +11,7 @@
    velocity, so its contacts miss the relative velocity (the damping term is wrong), and welding a
    free body to a moving mocap body damps the free body too (measured: a weld slows a 1 m/s paddle
    to 0.33 m/s within 30 ms).
-3. Real arms (`server.bench_arm`): seeded incoming balls struck by the Pandas under
+3. Real arms (`server.bench.strike_arm`): seeded incoming balls struck by the Pandas under
    `ArmPlanner` + `PaddleTracker` + `OperationalSpaceController` in the full arena, gravity on
    and off; shares struck and on target.
 """
@@ -27,14 +27,15 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from control.flight import FlightConfig, build_flight_config, compute_flight
-from control.impact import ImpactModel, identify_impact_model
-from control.intercept import build_hitting_zones
-from control.replay import ContactReplay
-from control.shot import NoStrike, StrikeState, plan_strike
-from control.targets import compute_pass_target, compute_spike_target
+from control.ball.flight import build_flight_config, compute_flight
+from control.ball.impact import ImpactModel, identify_impact_model
+from control.ball.intercept import build_hitting_zones
+from control.ball.net_replay import ContactReplay
+from control.ball.strike import NoStrike, StrikeState, plan_strike
+from control.ball.targets import compute_pass_target, compute_spike_target
+from server.bench.cases import compute_drop_cases, compute_incoming
 from sim.arena import BALL, NET_SURFACE, build_arena_spec, paddle_geom_name
-from sim.config import ArenaConfig
+from sim.config import ArenaConfig, check_count
 from sim.constants import ROBOT_TEAM, team_robots
 from sim.physics import Physics
 
@@ -57,6 +58,13 @@ class BenchStrike:
     """Incoming balls struck by the real arms, per gravity setting."""
     seed: int = 0
     """Seed of every random choice."""
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        check_count("drops", self.drops, 1, 100_000)
+        check_count("strikes", self.strikes, 1, 100_000)
+        check_count("arm_strikes", self.arm_strikes, 0, 100_000)
+        check_count("seed", self.seed, 0, 2**63 - 1)
 
 
 class KinematicPaddle:
@@ -136,22 +144,6 @@ class KinematicPaddle:
         return {"at_arrival": at_arrival, "net_hit": net_hit}
 
 
-def _drop_cases(rng, grav: bool, n: int, cfg: ArenaConfig):
-    """Balls that hit the net and stay clear of the arms and ground for 1 s."""
-    h, r = cfg.net.height, cfg.ball.radius
-    for _ in range(n):
-        if grav:
-            pos = np.r_[rng.uniform(-0.15, 0.15, 2), rng.uniform(1.0, 1.6)]
-            vel = np.r_[rng.uniform(-0.3, 0.3, 2), rng.uniform(-2.0, 0.5)]
-        else:
-            hit = np.r_[rng.uniform(-0.3, 0.3, 2), h + r]
-            d = np.r_[rng.uniform(-0.4, 0.4, 2), 1.0]
-            speed = rng.uniform(1.0, 6.0)
-            vel = -speed * d / np.linalg.norm(d)
-            pos = hit - vel * rng.uniform(0.05, 0.3)
-        yield pos, vel
-
-
 def measure_prediction(cfg: ArenaConfig, *, grav: bool, n: int, seed: int) -> dict:
     """Prediction error at a 1 s horizon against the real arena (replay and closed-form model)."""
     physics = Physics(cfg)
@@ -161,7 +153,7 @@ def measure_prediction(cfg: ArenaConfig, *, grav: bool, n: int, seed: int) -> di
     net = identify_impact_model(physics.model, NET_SURFACE)
     rng = np.random.default_rng(seed)
     err_replay, err_model, cost = [], [], []
-    for pos, vel in _drop_cases(rng, grav, n, cfg):
+    for pos, vel in compute_drop_cases(rng, grav, n, cfg):
         physics.set_ball(pos, vel)
         t0 = physics.time
         tic = time.perf_counter()
@@ -181,19 +173,6 @@ def measure_prediction(cfg: ArenaConfig, *, grav: bool, n: int, seed: int) -> di
         "model_max_m": max(err_model),
         "predict_ms": 1e3 * statistics.median(cost),
     }
-
-
-def compute_incoming(rng, zone, factor: float, flight: FlightConfig):
-    """A ball just off the net heading into `zone`, at `factor` times the nominal speed."""
-    c = np.asarray(zone.center)
-    toward_net = -c / np.linalg.norm(c)
-    a = rng.uniform(-0.5, 0.5)
-    d = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ toward_net
-    aim = np.r_[c + rng.uniform(0.45, 0.65) * d, rng.uniform(0.45, 0.75)]
-    start = np.r_[rng.uniform(-0.2, 0.2, 2), flight.net_height + flight.ball_radius + 0.02]
-    T = 0.45 / factor
-    vel = (aim - start) / T - 0.5 * flight.g_vec * T
-    return start, vel - 0.5 * flight.timestep * flight.g_vec
 
 
 def measure_strikes(cfg: ArenaConfig, *, n: int, seed: int) -> dict:
@@ -293,7 +272,7 @@ def run_bench_strike(cmd: BenchStrike) -> int:
         f"  largest paddle speed {res['paddle_speed_max']:.2f} m/s; {time.perf_counter() - tic:.1f} s"
     )
     out["strikes"] = res
-    from server.bench_arm import measure_arm_strikes
+    from server.bench.strike_arm import measure_arm_strikes
 
     for grav in (True, False):
         tic = time.perf_counter()

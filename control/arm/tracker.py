@@ -17,9 +17,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from control.joint_plan import JointPlan
+from control.arm.joint_plan import JointPlan
+from control.arm.paddle_targets import PaddleTargets
 from control.kinematics import NQ, ArenaKinematics
-from control.paddle_target import PaddleTargets
 from sim import NUM_ROBOTS
 
 

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.aim import compute_falls_back
-from control.flight import FlightConfig
-from control.impact import ImpactModel
-from control.intercept import ArmTiming, HittingZone
-from control.shot import compute_launch_velocity
+from control.ball.aim import compute_falls_back
+from control.ball.flight import FlightConfig
+from control.ball.impact import ImpactModel
+from control.ball.intercept import ArmTiming, HittingZone
+from control.ball.strike import compute_launch_velocity
 
 
 @dataclass(frozen=True, kw_only=True)

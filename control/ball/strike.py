@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.flight import FlightConfig, FlightPath, compute_near_set
-from control.impact import ImpactModel
-from control.intercept import ArmTiming, HittingZone, compute_path_windows
+from control.ball.flight import FlightConfig, FlightPath, compute_near_set
+from control.ball.impact import ImpactModel
+from control.ball.intercept import ArmTiming, HittingZone, compute_path_windows
 
 
 def compute_launch_velocity(start, target, flight_time: float, g_vec) -> np.ndarray:

@@ -37,8 +37,8 @@ from control import (
     identify_impact_model,
     plan_strike,
 )
-from control.intercept import compute_path_windows
-from server.bench_strike import compute_incoming
+from control.ball.intercept import compute_path_windows
+from server.bench.cases import compute_incoming
 from sim import ArenaConfig, ContactKind, Physics
 from sim.arena import NET_SURFACE, paddle_geom_name
 from sim.constants import NUM_ROBOTS, ROBOT_TEAM, team_robots

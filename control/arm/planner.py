@@ -2,14 +2,14 @@
 
 A strike (`ArmPlanner.plan_strike`) is planned in four steps:
 
-1. Strike pose: inverse kinematics of the face centre and normal (`control.ik`), roll free, from
+1. Strike pose: inverse kinematics of the face centre and normal (`control.arm.ik`), roll free, from
    several seeds and on either side of the disk (both faces are the same geom); candidates are
    ranked by the time their joint travel takes at the speed limits.
 2. Joint velocity at contact: ``dq = dq_r + J_W^+ ([s n; 0] - J dq_r)`` with the speed-weighted
    pseudo-inverse ``J_W^+ = W^-1 J^T (J W^-1 J^T)^-1``, ``W = diag(1/v_max^2)``, and ``dq_r`` the
    mean approach velocity (the one free direction of the 7-joint arm is spent on matching it).
 3. Approach from ``(q0, dq0)`` to ``(q_hit, dq_hit)``: the ramp-cruise-ramp profile
-   (`control.joint_plan`) within the speed and acceleration budgets; follow-through: a smoothstep
+   (`control.arm.joint_plan`) within the speed and acceleration budgets; follow-through: a smoothstep
    deceleration to rest; return: a rest-to-rest move to the ready pose.
 4. Check every `ArmPlanConfig.check_dt` along the whole plan: joint position limits (with margin),
    speed limits and the torque limits by inverse dynamics (Pinocchio RNEA, gravity as the
@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from control.ik import IkConfig, compute_contact_velocities, compute_pose_ik, compute_seeds
-from control.joint_plan import (
+from control.arm.ik import IkConfig, compute_contact_velocities, compute_pose_ik, compute_seeds
+from control.arm.joint_plan import (
     JointPlan,
     build_joint_plan,
     compute_limit_violation,
@@ -33,8 +33,8 @@ from control.joint_plan import (
     compute_ramp_pieces,
     compute_ramp_profile,
 )
+from control.arm.tracker import PaddleTracker  # noqa: F401 - part of this module's API.
 from control.kinematics import NQ, ArenaKinematics
-from control.paddle_tracker import PaddleTracker  # noqa: F401 - part of this module's API.
 from sim.config import PaddleConfig
 from sim.constants import check_robot
 

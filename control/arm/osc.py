@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from control.arm.paddle_targets import PaddleTargets
 from control.kinematics import NQ, ArenaKinematics
-from control.paddle_target import PaddleTargets
 from sim import NUM_ROBOTS, Physics
 
 try:  # The gufunc behind np.linalg.solve without its ~3 us of Python checks per call.

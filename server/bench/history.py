@@ -7,6 +7,8 @@ import statistics
 import time
 from dataclasses import dataclass
 
+from sim.config import check_count, check_range
+
 
 def _rss_bytes() -> int:
     with open("/proc/self/status") as f:
@@ -26,6 +28,12 @@ class BenchHistory:
     """Random seeks measured at the end."""
     seed: int = 0
     """Match seed."""
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        check_range("minutes", self.minutes, 0.6, 600.0)
+        check_count("seeks", self.seeks, 1, 10_000)
+        check_count("seed", self.seed, 0, 2**63 - 1)
 
 
 def run_bench_history(cmd: BenchHistory) -> int:

@@ -1,0 +1,39 @@
+"""Seeded test balls shared by the strike benchmarks: drops onto the net, balls off the net."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from control.ball.flight import FlightConfig
+from sim.config import ArenaConfig
+
+
+def compute_drop_cases(rng, grav: bool, n: int, cfg: ArenaConfig):
+    """Balls that hit the net and stay clear of the arms and ground for 1 s."""
+    h, r = cfg.net.height, cfg.ball.radius
+    for _ in range(n):
+        if grav:
+            pos = np.r_[rng.uniform(-0.15, 0.15, 2), rng.uniform(1.0, 1.6)]
+            vel = np.r_[rng.uniform(-0.3, 0.3, 2), rng.uniform(-2.0, 0.5)]
+        else:
+            hit = np.r_[rng.uniform(-0.3, 0.3, 2), h + r]
+            d = np.r_[rng.uniform(-0.4, 0.4, 2), 1.0]
+            speed = rng.uniform(1.0, 6.0)
+            vel = -speed * d / np.linalg.norm(d)
+            pos = hit - vel * rng.uniform(0.05, 0.3)
+        yield pos, vel
+
+
+def compute_incoming(rng, zone, factor: float, flight: FlightConfig):
+    """A ball just off the net heading into `zone`, at `factor` times the nominal speed."""
+    c = np.asarray(zone.center)
+    toward_net = -c / np.linalg.norm(c)
+    a = rng.uniform(-0.5, 0.5)
+    d = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ toward_net
+    aim = np.r_[c + rng.uniform(0.45, 0.65) * d, rng.uniform(0.45, 0.75)]
+    start = np.r_[rng.uniform(-0.2, 0.2, 2), flight.net_height + flight.ball_radius + 0.02]
+    T = 0.45 / factor
+    vel = (aim - start) / T - 0.5 * flight.g_vec * T
+    return start, vel - 0.5 * flight.timestep * flight.g_vec
