@@ -1,31 +1,4 @@
-"""The arms' brains: kinematics, operational-space control, ball prediction, strike planning."""
+"""The arms' brains: kinematics, the ball side (`control.ball`), the arm side (`control.arm`),
+the arm driver and the strategy."""
 
-from control.arm.joint_pd import JointPD as JointPD
-from control.arm.joint_plan import JointPlan as JointPlan
-from control.arm.osc import OperationalSpaceController as OperationalSpaceController
-from control.arm.osc import OscConfig as OscConfig
-from control.arm.paddle_targets import PaddleTargets as PaddleTargets
-from control.arm.planner import ArmPlanConfig as ArmPlanConfig
-from control.arm.planner import ArmPlanner as ArmPlanner
-from control.arm.planner import PlanFailure as PlanFailure
-from control.arm.tracker import PaddleTracker as PaddleTracker
-from control.ball.flight import FlightConfig as FlightConfig
-from control.ball.flight import FlightPath as FlightPath
-from control.ball.flight import build_flight_config as build_flight_config
-from control.ball.flight import compute_flight as compute_flight
-from control.ball.impact import ImpactModel as ImpactModel
-from control.ball.impact import identify_impact_model as identify_impact_model
-from control.ball.intercept import ArmTiming as ArmTiming
-from control.ball.intercept import HittingZone as HittingZone
-from control.ball.intercept import Intercept as Intercept
-from control.ball.intercept import build_hitting_zones as build_hitting_zones
-from control.ball.intercept import compute_intercept as compute_intercept
-from control.ball.net_replay import ContactReplay as ContactReplay
-from control.ball.strike import NoStrike as NoStrike
-from control.ball.strike import StrikeLimits as StrikeLimits
-from control.ball.strike import StrikeState as StrikeState
-from control.ball.strike import plan_strike as plan_strike
-from control.ball.targets import TargetConfig as TargetConfig
-from control.ball.targets import compute_pass_target as compute_pass_target
-from control.ball.targets import compute_spike_target as compute_spike_target
 from control.kinematics import ArenaKinematics as ArenaKinematics

@@ -25,7 +25,7 @@ class Demo:
 
 def run_demo(cmd: Demo) -> int:
     """Run the demo and print each contact and the bounce height."""
-    from control import JointPD
+    from control.arm import JointPD
     from sim import ContactKind, Physics
 
     physics = Physics()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control import build_flight_config, build_hitting_zones, identify_impact_model
+from control.ball import build_flight_config, build_hitting_zones, identify_impact_model
 from control.ball.aim import compute_falls_back, compute_feed_score, compute_feed_target
 from control.ball.strike import compute_launch_velocity
 from control.ball.targets import compute_spike_target

@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from control import (
-    ArenaKinematics,
+from control import ArenaKinematics
+from control.arm import (
     ArmPlanner,
     JointPlan,
     OperationalSpaceController,

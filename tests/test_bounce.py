@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from control import JointPD
+from control.arm import JointPD
 from server.bench.bounce import PADDLE_UP_Q
 from sim import ContactKind, Physics, paddle_site_name
 from sim.config import ArenaConfig, PaddleConfig

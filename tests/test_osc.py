@@ -6,7 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from control import ArenaKinematics, OperationalSpaceController
+from control import ArenaKinematics
+from control.arm import OperationalSpaceController
 from control.rotations import compute_angle, compute_exp
 from sim import Physics, paddle_site_name
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control import JointPD
+from control.arm import JointPD
 from sim import Physics
 
 

@@ -27,7 +27,7 @@ def run_bench_bounce(cmd: BenchBounce) -> int:
     """Drop the ball on the net (official 5 ft test), on robot 0's paddle held up, on the ground."""
     import math
 
-    from control import JointPD
+    from control.arm import JointPD
     from sim import ContactKind, Physics, paddle_site_name
     from sim.drop_test import measure_rebound
 

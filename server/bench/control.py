@@ -123,13 +123,8 @@ def sample_strikes(cmd: BenchControl, cfg, rng: np.random.Generator) -> list[Str
 
 def run_bench_control(cmd: BenchControl) -> int:
     """Plan, check and fly `cmd.strikes` random strikes; print the figures and one JSON line."""
-    from control import (
-        ArenaKinematics,
-        ArmPlanner,
-        OperationalSpaceController,
-        PaddleTracker,
-        PlanFailure,
-    )
+    from control import ArenaKinematics
+    from control.arm import ArmPlanner, OperationalSpaceController, PaddleTracker, PlanFailure
     from sim import Physics, paddle_site_name
     from sim.constants import NUM_ROBOTS, check_robot
 

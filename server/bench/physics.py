@@ -29,7 +29,7 @@ class BenchPhysics:
 
 def run_bench_physics(cmd: BenchPhysics) -> int:
     """Time `cmd.steps` substeps of (joint PD + `Physics.step`) and of bare ``mj_step``."""
-    from control import JointPD
+    from control.arm import JointPD
     from sim import Physics
 
     physics = Physics()

@@ -20,15 +20,12 @@ from collections import Counter
 
 import numpy as np
 
-from control import (
-    ArenaKinematics,
-    ArmPlanner,
+from control import ArenaKinematics
+from control.arm import ArmPlanner, JointPlan, OperationalSpaceController, PaddleTracker
+from control.ball import (
     ArmTiming,
     ContactReplay,
-    JointPlan,
     NoStrike,
-    OperationalSpaceController,
-    PaddleTracker,
     build_flight_config,
     build_hitting_zones,
     compute_flight,
