@@ -20,7 +20,7 @@ from control.ball.strike import (
     compute_launch_velocity,
     compute_min_speed_time,
     compute_mirror_law,
-    plan_strike,
+    compute_strike,
 )
 from control.ball.targets import (
     compute_pass_target,
@@ -113,7 +113,7 @@ def _incoming_path(replay, robot: int = 0, factor: float = 1.0):
 def test_spike_strike_state_is_consistent_and_within_limits(replay, paddle):
     path = _incoming_path(replay)
     target = np.array([0.1, -0.1, CFG.net.height + CFG.ball.radius])
-    plan = plan_strike(
+    plan = compute_strike(
         path,
         robot=0,
         zone=ZONES[0],
@@ -137,7 +137,7 @@ def test_target_beyond_the_rim_is_rejected_or_replaced_by_a_clear_shot(replay, p
     path = _incoming_path(replay)
     # Behind the far rim, low: the direct line passes through the rim.
     target = np.array([-0.6, -0.6, CFG.net.height])
-    plan = plan_strike(
+    plan = compute_strike(
         path,
         robot=0,
         zone=ZONES[0],
@@ -161,7 +161,7 @@ def test_bad_or_unreachable_target_gives_no_strike_with_a_reason(
     replay, paddle, target, reason_part
 ):
     path = _incoming_path(replay)
-    plan = plan_strike(
+    plan = compute_strike(
         path,
         robot=0,
         zone=ZONES[0],
@@ -176,7 +176,7 @@ def test_bad_or_unreachable_target_gives_no_strike_with_a_reason(
 
 def test_non_finite_ball_gives_no_strike(paddle):
     path = compute_flight((math.nan, 0, 1), (0, 0, 0), cfg=FLIGHT)
-    plan = plan_strike(
+    plan = compute_strike(
         path,
         robot=0,
         zone=ZONES[0],
@@ -191,7 +191,7 @@ def test_non_finite_ball_gives_no_strike(paddle):
 
 def test_ball_that_never_reaches_the_zone_gives_no_strike(replay, paddle):
     path = _incoming_path(replay, robot=2)
-    plan = plan_strike(
+    plan = compute_strike(
         path,
         robot=0,
         zone=ZONES[0],

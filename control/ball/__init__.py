@@ -15,6 +15,7 @@ from control.ball.net_replay import ContactReplay as ContactReplay
 from control.ball.strike import NoStrike as NoStrike
 from control.ball.strike import StrikeLimits as StrikeLimits
 from control.ball.strike import StrikeState as StrikeState
+from control.ball.strike import compute_strike as compute_strike
 from control.ball.strike import plan_strike as plan_strike
 from control.ball.targets import TargetConfig as TargetConfig
 from control.ball.targets import compute_pass_target as compute_pass_target

@@ -9,7 +9,7 @@ Closed forms (g the gravity vector, e the paddle restitution):
   spin term of `ImpactModel`, ``n`` is along ``v_out - c_t v_in - (1 - c_t) r w x n`` (c_t = 1, w = 0
   is the frictionless law).
 
-`plan_strike` also accounts for the contact lasting `ImpactModel.duration` (the ball leaves the
+`compute_strike` also accounts for the contact lasting `ImpactModel.duration` (the ball leaves the
 face displaced, later), schedules the touch at the sub-step phase the impact model was identified
 at, rejects strikes through the rim, out of the zone, too fast for the paddle or too early for the
 arm, and falls back to the best feasible (strike time, flight time) pair.
@@ -220,7 +220,7 @@ def _outgoing_clear(
     return None
 
 
-def plan_strike(
+def compute_strike(
     path: FlightPath,
     *,
     robot: int,
@@ -326,3 +326,7 @@ def plan_strike(
         reason = reasons.most_common(1)[0][0] if reasons else "no candidate strike"
         return NoStrike(reason=reason)
     return best
+
+
+plan_strike = compute_strike
+"""Former name of `compute_strike`, kept until `control.strategy` uses the new one."""

@@ -31,7 +31,7 @@ from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import ImpactModel, identify_impact_model
 from control.ball.intercept import build_hitting_zones
 from control.ball.net_replay import ContactReplay
-from control.ball.strike import NoStrike, StrikeState, plan_strike
+from control.ball.strike import NoStrike, StrikeState, compute_strike
 from control.ball.targets import compute_pass_target, compute_spike_target
 from server.bench.cases import compute_drop_cases, compute_incoming
 from sim.arena import BALL, NET_SURFACE, build_arena_spec, paddle_geom_name
@@ -204,7 +204,7 @@ def measure_strikes(cfg: ArenaConfig, *, n: int, seed: int) -> dict:
             )
         else:
             target, T = compute_pass_target(partner=zones[partner], flight=flight, rng=rng)
-        plan = plan_strike(
+        plan = compute_strike(
             path,
             robot=robot,
             zone=zones[robot],

@@ -1,8 +1,8 @@
-"""Real-arm strikes for ``spikeball bench strike``: plan_strike -> ArmPlanner -> tracker -> OSC.
+"""Real-arm strikes for ``spikeball bench strike``: compute_strike -> ArmPlanner -> tracker -> OSC.
 
 Seeded balls come off the net toward one robot (speed factors 0.5-1.5) in the full arena. The
 robot predicts the path (`control.compute_flight` with contact replay), plans the ball's strike
-(`control.plan_strike`; a spike onto the net via `compute_spike_target`, or a pass to its partner
+(`control.ball.compute_strike`; a spike onto the net via `compute_spike_target`, or a pass to its partner
 via `compute_pass_target`, alternating) and the arm's motion (`control.ArmPlanner`); when the arm
 rejects a strike, later strike times (a longer `ArmTiming` latency) and other flight times are
 offered until one is accepted.
@@ -31,8 +31,8 @@ from control.ball import (
     compute_flight,
     compute_pass_target,
     compute_spike_target,
+    compute_strike,
     identify_impact_model,
-    plan_strike,
 )
 from control.ball.intercept import compute_path_windows
 from server.bench.cases import compute_incoming
@@ -41,10 +41,10 @@ from sim.arena import NET_SURFACE, paddle_geom_name
 from sim.constants import NUM_ROBOTS, ROBOT_TEAM, team_robots
 
 DELAYS = (0.05, 0.1, 0.15, 0.2, 0.26, 0.32, 0.4, 0.5)
-"""Latencies of the `ArmTiming` given to `plan_strike`, tried in turn while the arm rejects the
+"""Latencies of the `ArmTiming` given to `compute_strike`, tried in turn while the arm rejects the
 strike offered: each pushes the earliest strike time later [s]."""
 ARM_SPEED = 1.5
-"""Average paddle speed of the `ArmTiming` given to `plan_strike` [m/s]."""
+"""Average paddle speed of the `ArmTiming` given to `compute_strike` [m/s]."""
 FLIGHT_FACTORS = (1.0, 0.8, 1.25)
 """Flight-time factors of the strike offered, per delay."""
 
@@ -96,7 +96,7 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
         strike, plan, tries, why, arm_why = None, None, 0, "no strike", ""
         for delay in DELAYS:
             for f in FLIGHT_FACTORS:
-                s = plan_strike(
+                s = compute_strike(
                     path, robot=robot, zone=zones[robot], target=target, flight_time=T * f,
                     now=0.0, paddle=paddle, flight=flight, paddle_pos=paddle_pos,
                     timing=ArmTiming(latency=delay, speed=ARM_SPEED),
@@ -118,7 +118,7 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
         plan_ms.append((time.perf_counter() - tic) * 1e3)
         offered.append(tries)
         if plan is None or strike is None:
-            # The arm's last objection if it saw any strike, else plan_strike's.
+            # The arm's last objection if it saw any strike, else compute_strike's.
             misses[f"arm rejected every strike offered, last: {arm_why}" if arm_why else why] += 1
             continue
         counts[f"{kind} planned"] += 1
