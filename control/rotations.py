@@ -11,7 +11,7 @@ import numpy as np
 _SMALL = 1e-9
 
 
-def compute_skew(v: np.ndarray) -> np.ndarray:
+def _skew(v: np.ndarray) -> np.ndarray:
     """Cross-product matrices ``[v]x`` of vectors `v`, shape (..., 3) -> (..., 3, 3)."""
     v = np.asarray(v, dtype=float)
     out = np.zeros((*v.shape[:-1], 3, 3))
@@ -69,54 +69,8 @@ def compute_exp(rotvec: np.ndarray) -> np.ndarray:
     safe = np.where(small, 1.0, theta)
     a = np.where(small, 1.0 - theta**2 / 6.0, np.sin(safe) / safe)
     b = np.where(small, 0.5 - theta**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
-    k = compute_skew(r)
+    k = _skew(r)
     return np.eye(3) + a * k + b * (k @ k)
-
-
-def compute_log(rot: np.ndarray) -> np.ndarray:
-    """Rotation vector [rad] of one rotation matrix (3, 3), angle in [0, pi]."""
-    r = np.asarray(rot, dtype=float)
-    cos = np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0)
-    vee = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    sin = np.linalg.norm(vee)
-    theta = float(np.arctan2(sin, cos))
-    if theta < 1e-6:
-        return vee
-    if np.pi - theta > 1e-4:
-        return vee * (theta / sin)
-    # Near pi: the axis is the dominant column of (R + I) / 2 = u u^T (+ small terms).
-    sym = (r + np.eye(3)) / 2.0
-    i = int(np.argmax(np.diag(sym)))
-    axis = sym[:, i] / np.sqrt(max(sym[i, i], _SMALL))
-    if axis @ vee < 0:
-        axis = -axis
-    return axis / np.linalg.norm(axis) * theta
-
-
-def compute_right_jacobian(rotvec: np.ndarray) -> np.ndarray:
-    """Right Jacobian of SO(3) at `rotvec`: body angular velocity = ``Jr(r) r_dot``, shape (3, 3)."""
-    r = np.asarray(rotvec, dtype=float)
-    theta = float(np.linalg.norm(r))
-    k = compute_skew(r)
-    if theta < 1e-6:
-        return np.eye(3) - 0.5 * k
-    a = (1.0 - np.cos(theta)) / theta**2
-    b = (theta - np.sin(theta)) / theta**3
-    return np.eye(3) - a * k + b * (k @ k)
-
-
-def compute_rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The smallest rotation matrix taking unit vector `a` onto unit vector `b`."""
-    a = np.asarray(a, dtype=float) / np.linalg.norm(a)
-    b = np.asarray(b, dtype=float) / np.linalg.norm(b)
-    axis = np.cross(a, b)
-    sin, cos = float(np.linalg.norm(axis)), float(a @ b)
-    if sin < 1e-9:
-        if cos > 0:
-            return np.eye(3)
-        perp = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
-        return compute_exp(perp / np.linalg.norm(perp) * np.pi)
-    return compute_exp(axis / sin * np.arctan2(sin, cos))
 
 
 def compute_angle(rot_a: np.ndarray, rot_b: np.ndarray) -> np.ndarray:

@@ -26,6 +26,7 @@ import numpy as np
 from control.ball.flight import FlightConfig, FlightPath, compute_near_set
 from control.ball.impact import ImpactModel
 from control.ball.intercept import ArmTiming, HittingZone, compute_path_windows
+from control.rotations import compute_mat_to_quat
 
 
 def compute_launch_velocity(start, target, flight_time: float, g_vec) -> np.ndarray:
@@ -80,25 +81,7 @@ def compute_face_wxyz(normal, reference_wxyz=(1.0, 0.0, 0.0, 0.0)) -> np.ndarray
         ax = ref_y - (ref_y @ n) * n
     ax /= np.linalg.norm(ax)
     R = np.column_stack([ax, np.cross(n, ax), n])
-    return _matrix_to_wxyz(R)
-
-
-def _matrix_to_wxyz(R: np.ndarray) -> np.ndarray:
-    t = np.trace(R)
-    if t > 0:
-        s = 2.0 * math.sqrt(t + 1.0)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        q = [0.0] * 4
-        q[0] = (R[k, j] - R[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    q = np.array(q)
-    return q / np.linalg.norm(q) * (1 if q[0] >= 0 else -1)
+    return compute_mat_to_quat(R)
 
 
 @dataclass(frozen=True, kw_only=True)
