@@ -87,6 +87,14 @@ def test_identified_net_restitution_is_near_the_configured_one(mj_model):
     assert 0.5 < net.tangential <= 1.0
 
 
+def test_impact_identification_takes_gravity_from_the_model_or_the_caller(physics, mj_model):
+    on = identify_impact_model(mj_model, NET_SURFACE)
+    physics.set_gravity(False)
+    with pytest.raises(ValueError, match="gravity"):
+        identify_impact_model(physics.model, NET_SURFACE)
+    assert identify_impact_model(physics.model, NET_SURFACE, gravity=CFG.gravity) == on
+
+
 def test_path_reports_the_rim_when_there_is_no_replay():
     flight = build_flight_config(CFG)
     # Straight down onto the rim line.

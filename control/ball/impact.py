@@ -96,6 +96,7 @@ def identify_impact_model(
     normal_speed: float = 4.0,
     tangential_speed: float = 1.0,
     phase: float = 0.5,
+    gravity: float | None = None,
 ) -> ImpactModel:
     """Measure the `ImpactModel` of the ball on arena geom `geom` by a simulated impact.
 
@@ -110,9 +111,16 @@ def identify_impact_model(
         tangential_speed: Impact speed along the face [m/s].
         phase: Where the first contact step falls after the moment of touching, as a fraction of
             the timestep in (0, 1].
+        gravity: Magnitude of the gravity whose share during the contact is measured [m/s^2];
+            ``None``: that of ``mj_model.opt.gravity``, which must then be on.
     """
     if not 0.0 < phase <= 1.0:
         raise ValueError(f"`phase` must be in (0, 1], got {phase!r}")
+    g = float(np.linalg.norm(mj_model.opt.gravity)) if gravity is None else float(gravity)
+    if not g > 0.0:
+        raise ValueError(
+            f"`gravity` must be positive, got {g!r} (gravity is off in `mj_model`: pass the arena's)"
+        )
     ball = mj_model.geom(BALL)
     r = float(ball.size[0])
     dt = float(mj_model.opt.timestep)
@@ -135,24 +143,40 @@ def identify_impact_model(
         conaffinity=1,
     )
     model = spec.compile()
-    base = _run_impact(model, r, normal_speed, tangential_speed, phase, (0.0, 0.0, 0.0), geom)
-    e, c_t, duration, slide, v0 = base
-    g = 9.81
-    v_normal = _run_impact(model, r, normal_speed, tangential_speed, phase, (0.0, 0.0, -g), geom)[4]
-    v_tangent = _run_impact(model, r, normal_speed, tangential_speed, phase, (0.0, g, 0.0), geom)[4]
+    run = dict(r=r, vn=normal_speed, vt=tangential_speed, phase=phase, geom=geom)
+    base = _run_impact(model, gravity=(0.0, 0.0, 0.0), **run)
+    v_normal = _run_impact(model, gravity=(0.0, 0.0, -g), **run).v_out
+    v_tangent = _run_impact(model, gravity=(0.0, g, 0.0), **run).v_out
     return ImpactModel(
-        restitution=e,
-        tangential=c_t,
-        duration=duration,
-        slide=slide,
+        restitution=base.restitution,
+        tangential=base.tangential,
+        duration=base.duration,
+        slide=base.slide,
         ball_radius=r,
-        gravity_normal=float((v_normal[2] - v0[2]) / (-g * duration)),
-        gravity_tangential=float((v_tangent[1] - v0[1]) / (g * duration)),
+        gravity_normal=float((v_normal[2] - base.v_out[2]) / (-g * base.duration)),
+        gravity_tangential=float((v_tangent[1] - base.v_out[1]) / (g * base.duration)),
     )
 
 
-def _run_impact(model, r, vn, vt, phase, gravity, geom):
-    """One impact; returns (e, c_t, duration, slide, exit velocity) measured at the exit instant."""
+@dataclass(frozen=True, kw_only=True, eq=False)
+class _ImpactRun:
+    """What one simulated impact measured, at the instant the ball left the face."""
+
+    restitution: float
+    """Exit over entry normal speed."""
+    tangential: float
+    """Exit over entry tangential speed."""
+    duration: float
+    """Time between touching the face and leaving it [s]."""
+    slide: float
+    """Tangential distance travelled during the contact, as a fraction of ``v_t * duration``."""
+    v_out: np.ndarray
+    """Ball velocity at the exit, shape (3,) [m/s]."""
+
+
+def _run_impact(model, *, r, vn, vt, phase, gravity, geom) -> _ImpactRun:
+    """One impact of a ball of radius `r` [m] at normal speed `vn` and tangential speed `vt` [m/s],
+    `gravity` [m/s^2] acting from the first step in contact."""
     model.opt.gravity[:] = 0.0
     data = mujoco.MjData(model)
     dt = model.opt.timestep
@@ -179,10 +203,10 @@ def _run_impact(model, r, vn, vt, phase, gravity, geom):
     x_exit = data.qpos[0] - v_step[0] * back
     v_out = v_step - np.asarray(gravity) * back
     model.opt.gravity[:] = 0.0
-    return (
-        float(v_out[2] / vn),
-        float(v_out[0] / vt),
-        float(duration),
-        float((x_exit - vt * t_c) / (vt * duration)),
-        v_out,
+    return _ImpactRun(
+        restitution=float(v_out[2] / vn),
+        tangential=float(v_out[0] / vt),
+        duration=float(duration),
+        slide=float((x_exit - vt * t_c) / (vt * duration)),
+        v_out=v_out,
     )

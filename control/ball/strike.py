@@ -154,7 +154,25 @@ class NoStrike:
     """Why no strike is possible."""
 
 
-def _solve(path, t_c, target, T, paddle: ImpactModel, flight: FlightConfig):
+@dataclass(frozen=True, kw_only=True, eq=False)
+class _Solution:
+    """One candidate strike: the touch and the launch it makes (grid-parabola velocities)."""
+
+    p_c: np.ndarray
+    """Ball centre at the touch [m]."""
+    v_in: np.ndarray
+    """Slope of the incoming grid parabola at the touch [m/s]."""
+    n: np.ndarray
+    """Unit paddle normal, toward the ball."""
+    s: float
+    """Paddle speed along `n` [m/s]."""
+    p_exit: np.ndarray
+    """Ball centre as it leaves the face [m]."""
+    u_out: np.ndarray
+    """Slope of the outgoing grid parabola from `p_exit` to the target [m/s]."""
+
+
+def _solve(path, t_c, target, T, paddle: ImpactModel, flight: FlightConfig) -> _Solution | None:
     """Strike at touch time `t_c` reaching `target` after flight time `T`; None if degenerate."""
     arc = path.arc_at(t_c)
     g = flight.g_vec
@@ -179,7 +197,7 @@ def _solve(path, t_c, target, T, paddle: ImpactModel, flight: FlightConfig):
         v_t = v_in - (v_in @ n) * n
         p_exit = p_c + tau * (s * n + paddle.slide * v_t)
         u_out = compute_launch_velocity(p_exit, target, T, g)
-    return p_c, v_in, n, s, p_exit, u_out
+    return _Solution(p_c=p_c, v_in=v_in, n=n, s=s, p_exit=p_exit, u_out=u_out)
 
 
 def _outgoing_clear(
@@ -273,10 +291,10 @@ def compute_strike(
             if sol is None:
                 reasons["degenerate mirror law"] += 1
                 continue
-            p_c, v_in, n, s, p_exit, u_out = sol
-            face = p_c - flight.ball_radius * n
+            n, s = sol.n, sol.s
+            face = sol.p_c - flight.ball_radius * n
             why = None
-            if (v_in - s * n) @ n >= 0:
+            if (sol.v_in - s * n) @ n >= 0:
                 why = "ball does not approach the face"
             elif abs(s) > limits.max_paddle_speed:
                 why = f"paddle speed {abs(s):.2f} m/s over {limits.max_paddle_speed} m/s"
@@ -285,7 +303,9 @@ def compute_strike(
             elif start is not None and t_c - now < timing.compute_reach_time(start, face):
                 why = "the arm cannot get there in time"
             else:
-                why = _outgoing_clear(p_exit, u_out, T, on_net, flight, limits.rim_clearance)
+                why = _outgoing_clear(
+                    sol.p_exit, sol.u_out, T, on_net, flight, limits.rim_clearance
+                )
             if why is not None:
                 reasons[why] += 1
                 continue
@@ -297,11 +317,11 @@ def compute_strike(
                 normal=n,
                 wxyz=compute_face_wxyz(n, reference_wxyz),
                 paddle_speed=float(s),
-                ball_pos=p_c,
-                ball_vel_in=v_in - 0.5 * flight.timestep * flight.g_vec,
-                ball_vel_out=u_out - 0.5 * flight.timestep * flight.g_vec,
+                ball_pos=sol.p_c,
+                ball_vel_in=sol.v_in - 0.5 * flight.timestep * flight.g_vec,
+                ball_vel_out=sol.u_out - 0.5 * flight.timestep * flight.g_vec,
                 t_exit=t_c + paddle.duration,
-                exit_pos=p_exit,
+                exit_pos=sol.p_exit,
                 target=target,
                 flight_time=T,
             )

@@ -150,7 +150,7 @@ def measure_prediction(cfg: ArenaConfig, *, grav: bool, n: int, seed: int) -> di
     physics.set_gravity(grav)
     flight = build_flight_config(cfg, gravity_on=grav)
     replay = ContactReplay(cfg, gravity_on=grav)
-    net = identify_impact_model(physics.model, NET_SURFACE)
+    net = identify_impact_model(physics.model, NET_SURFACE, gravity=cfg.gravity)
     rng = np.random.default_rng(seed)
     err_replay, err_model, cost = [], [], []
     for pos, vel in compute_drop_cases(rng, grav, n, cfg):
