@@ -51,7 +51,7 @@ def test_prediction_with_net_bounce_matches_mujoco_at_1s(physics, replays, gravi
         path = compute_flight(pos, vel, cfg=flight, t0=t0, horizon=1.0, replay=replays[gravity_on])
         real, events = _simulate(physics, pos, vel)
         assert {e.kind for e in events} == {ContactKind.NET}
-        assert [c.kind for c in path.contacts][:1] == ["net"]
+        assert [c.kind for c in path.contacts][:1] == [ContactKind.NET]
         assert np.linalg.norm(path.position(t0 + 1.0) - real) <= tolerance
 
 
@@ -75,7 +75,7 @@ def test_closed_form_net_model_predicts_the_bounce_within_a_few_centimetres(phys
         path = compute_flight(pos, vel, cfg=flight, t0=physics.time, horizon=1.0, net=net)
         t0 = physics.time
         real, _ = _simulate(physics, pos, vel)
-        assert path.contacts[0].kind == "net"
+        assert path.contacts[0].kind is ContactKind.NET
         errors.append(np.linalg.norm(path.position(t0 + 1.0) - real))
     assert max(errors) < 0.1
 
@@ -107,7 +107,7 @@ def test_replayed_path_bounces_off_the_rim(replays):
     path = compute_flight(
         (CFG.net.radius, 0.0, 0.8), (0.0, 0.0, -1.0), cfg=flight, horizon=1.0, replay=replays[True]
     )
-    assert "rim" in [c.kind for c in path.contacts]
+    assert ContactKind.RIM in [c.kind for c in path.contacts]
 
 
 @pytest.mark.parametrize(

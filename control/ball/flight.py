@@ -4,7 +4,7 @@ MuJoCo integrates the free ball with semi-implicit Euler (``v += g dt; p += v dt
 points lie exactly on the parabola ``p(t) = p0 + (v0 + g dt/2) t + g t^2/2``; using that form
 (rather than the continuous one, 5 mm off after 1 s) makes the flight between contacts exact. The
 ball touches something at the first grid point where it overlaps a geom, so contacts are found on
-the grid. A contact is then either replayed in MuJoCo (`control.replay.ContactReplay`: exact) or
+the grid. A contact is then either replayed in MuJoCo (`control.ball.net_replay.ContactReplay`: exact) or
 modelled by an `ImpactModel` on the net (closed form: a few cm after 1 s, as the spring contact's
 outcome depends on its phase within the timestep); without a replay a rim contact ends the path.
 """
@@ -18,6 +18,7 @@ import numpy as np
 
 from control.ball.impact import ImpactModel
 from control.ball.net_replay import ContactReplay
+from sim import ContactKind
 from sim.config import ArenaConfig
 
 
@@ -111,8 +112,8 @@ class Contact:
 
     time: float
     """Time of the first step in contact [s]."""
-    kind: str
-    """``net``, ``rim``, ``leg`` or ``ground``."""
+    kind: ContactKind
+    """``NET``, ``RIM`` (the rim or a leg: the set's frame) or ``GROUND``."""
     pos: tuple[float, float, float]
     """Ball centre then [m]."""
 
@@ -286,12 +287,14 @@ def compute_flight(
                 until=lambda p: not compute_near_set(cfg, p),
                 max_steps=max(1, round((t_end - t_start) / dt)),
             )
-            for step, kind, p in result.touched:
+            for c in result.contacts:
                 contacts.append(
-                    Contact(time=t_start + step * dt, kind=kind, pos=tuple(float(x) for x in p))
+                    Contact(
+                        time=t_start + c.step * dt, kind=c.kind, pos=tuple(float(x) for x in c.pos)
+                    )
                 )
             t_next = t_start + result.steps * dt
-            if any(kind == "ground" for _, kind, _ in result.touched):
+            if any(c.kind is ContactKind.GROUND for c in result.contacts):
                 arcs.append(_arc(cfg, t_start, t_next, p_start, v_start, angvel))
                 end = "ground"
                 break
@@ -307,14 +310,20 @@ def compute_flight(
             t_stop = t + dt * (k + 1)
             arcs.append(_arc(cfg, t, t_stop, pos, vel, angvel))
             p = grid[k]
-            kind = "ground" if p[2] < cfg.ball_radius + cfg.near_margin else "rim"
+            kind = (
+                ContactKind.GROUND if p[2] < cfg.ball_radius + cfg.near_margin else ContactKind.RIM
+            )
             contacts.append(Contact(time=t_stop, kind=kind, pos=tuple(float(x) for x in p)))
-            end = kind
+            end = kind.name.lower()
             break
         t_touch, p_exit, v_exit, t_exit = bounce
         arcs.append(_arc(cfg, t, t_touch, pos, vel, angvel))
         contacts.append(
-            Contact(time=t_touch, kind="net", pos=tuple(float(x) for x in arc.position(t_touch)))
+            Contact(
+                time=t_touch,
+                kind=ContactKind.NET,
+                pos=tuple(float(x) for x in arc.position(t_touch)),
+            )
         )
         t, pos, vel = t_exit, p_exit, v_exit
         # Leave the near zone analytically before looking for the next contact.

@@ -15,11 +15,24 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from sim import ContactKind
 from sim.arena import BALL, GROUND, NET_SURFACE, build_arena_spec
 from sim.config import ArenaConfig
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ReplayContact:
+    """A contact begun during a replay."""
+
+    step: int
+    """Step at whose end the contact was first seen (1 for the first step)."""
+    kind: ContactKind
+    """What the ball touched: ``NET``, ``RIM`` (the rim or a leg: the set's frame) or ``GROUND``."""
+    pos: np.ndarray
+    """Ball centre then, shape (3,) [m]."""
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
 class ReplayResult:
     """The ball state after a replayed stretch of flight."""
 
@@ -31,8 +44,8 @@ class ReplayResult:
     """Ball velocity at the end, shape (3,) [m/s]."""
     angvel: np.ndarray
     """Ball spin at the end, shape (3,) [rad/s]."""
-    touched: tuple[tuple[int, str, np.ndarray], ...]
-    """First step, kind (``net``, ``rim``, ``leg``, ``ground``) and ball centre of each contact begun."""
+    contacts: tuple[ReplayContact, ...]
+    """Contacts begun, in time order."""
 
 
 def build_ball_world_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
@@ -48,7 +61,17 @@ def build_ball_world_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
     return spec
 
 
-def _geom_kind(name: str) -> str:
+_PART_KIND = {
+    "ground": ContactKind.GROUND,
+    "leg": ContactKind.RIM,
+    "net": ContactKind.NET,
+    "rim": ContactKind.RIM,
+}
+"""What each part of the world counts as. A contact begins when the ball starts touching a part it
+was not touching, so a ball going from the rim to a leg begins a second (``RIM``) contact."""
+
+
+def _geom_part(name: str) -> str:
     if name == NET_SURFACE:
         return "net"
     if name == GROUND:
@@ -66,7 +89,7 @@ class ContactReplay:
         self.model = build_ball_world_spec(self.cfg).compile()
         self.data = mujoco.MjData(self.model)
         self._ball_geom = self.model.geom(BALL).id
-        self._kinds = [_geom_kind(self.model.geom(i).name) for i in range(self.model.ngeom)]
+        self._parts = [_geom_part(self.model.geom(i).name) for i in range(self.model.ngeom)]
         self.set_gravity(gravity_on)
 
     def set_gravity(self, on: bool) -> None:
@@ -85,7 +108,7 @@ class ContactReplay:
         d.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
         d.qvel[:3] = vel
         d.qvel[3:6] = angvel
-        touched: list[tuple[int, str, np.ndarray]] = []
+        contacts: list[ReplayContact] = []
         active: set[str] = set()
         steps = 0
         while steps < max_steps:
@@ -94,9 +117,11 @@ class ContactReplay:
             now = set()
             for g1, g2 in d.contact.geom[: d.ncon]:
                 other = g2 if g1 == self._ball_geom else g1
-                now.add(self._kinds[other])
-            for kind in sorted(now - active):
-                touched.append((steps, kind, d.qpos[:3].copy()))
+                now.add(self._parts[other])
+            for part in sorted(now - active):
+                contacts.append(
+                    ReplayContact(step=steps, kind=_PART_KIND[part], pos=d.qpos[:3].copy())
+                )
             active = now
             if "ground" in now or (not now and until(d.qpos[:3])):
                 break
@@ -105,5 +130,5 @@ class ContactReplay:
             pos=d.qpos[:3].copy(),
             vel=d.qvel[:3].copy(),
             angvel=d.qvel[3:6].copy(),
-            touched=tuple(touched),
+            contacts=tuple(contacts),
         )
