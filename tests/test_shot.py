@@ -78,7 +78,7 @@ def test_min_speed_time_minimises_the_launch_speed(dp):
 def test_mirror_law_reproduces_v_out_under_the_reflection_model(v_in, v_out, e, c_t):
     assume(np.linalg.norm(v_out - c_t * v_in) > 1e-3)
     n, s = compute_mirror_law(v_in, v_out, e, c_t)
-    model = ImpactModel(restitution=e, tangential=c_t, duration=0.0)
+    model = ImpactModel(restitution=e, tangential=c_t, duration=0.0, ball_radius=CFG.ball.radius)
     v_p = s * n
     result = v_p + model.compute_exit_velocity(v_in - v_p, n)
     assert np.allclose(result, v_out, atol=1e-9)

@@ -12,7 +12,7 @@ outcome depends on its phase within the timestep); without a replay a rim contac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,19 +24,19 @@ from sim.config import ArenaConfig
 
 @dataclass(frozen=True, kw_only=True)
 class FlightConfig:
-    """What the predictor knows of the world."""
+    """What the predictor knows of the world (the arena's numbers: see `build_flight_config`)."""
 
-    gravity: float = 9.81
+    gravity: float
     """Magnitude of gravity, along -z; 0 when gravity is off [m/s^2]."""
-    timestep: float = 0.001
+    timestep: float
     """Physics timestep [s]; 0 for the continuous-time parabola."""
-    ball_radius: float = 0.0485
+    ball_radius: float
     """Ball radius [m]."""
-    net_radius: float = 0.457
+    net_radius: float
     """Radius of the rim's centre line [m]."""
-    net_height: float = 0.203
+    net_height: float
     """Height of the net surface (and of the rim's centre line) [m]."""
-    rim_radius: float = 0.015
+    rim_radius: float
     """Radius of the rim tube [m]."""
     near_margin: float = 0.01
     """Extra distance at which the ball counts as near the set, to catch every contact [m]."""
@@ -54,12 +54,9 @@ class FlightConfig:
         return self.net_radius - self.rim_radius
 
 
-def build_flight_config(
-    cfg: ArenaConfig | None = None, *, gravity_on: bool = True, **overrides
-) -> FlightConfig:
-    """The `FlightConfig` of arena `cfg` with gravity on or off."""
-    cfg = cfg or ArenaConfig()
-    values = dict(
+def build_flight_config(cfg: ArenaConfig, *, gravity_on: bool = True, **overrides) -> FlightConfig:
+    """The `FlightConfig` of arena `cfg` with gravity on or off (`overrides`: fields to replace)."""
+    values: dict = dict(
         gravity=cfg.gravity if gravity_on else 0.0,
         timestep=cfg.timestep,
         ball_radius=cfg.ball.radius,
@@ -130,8 +127,6 @@ class FlightPath:
     """Why the path ends: ``horizon``, ``ground``, ``rim`` (without replay), ``settled``, ``invalid``."""
     reason: str = ""
     """Detail for an ``invalid`` path (the bad input)."""
-    gravity: float = field(default=9.81)
-    """Gravity magnitude the path was predicted with [m/s^2]."""
 
     @property
     def ok(self) -> bool:
@@ -340,4 +335,4 @@ def compute_flight(
     if arcs:
         last = arcs[-1]
         arcs[-1] = _arc(cfg, last.t0, min(last.t1, t_end), last.pos, last.vel, last.angvel)
-    return FlightPath(arcs=tuple(arcs), contacts=tuple(contacts), end=end, gravity=cfg.gravity)
+    return FlightPath(arcs=tuple(arcs), contacts=tuple(contacts), end=end)

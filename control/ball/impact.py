@@ -37,7 +37,7 @@ class ImpactModel:
     """Time between touching the face and leaving it [s]."""
     slide: float = 1.0
     """Tangential distance travelled during the contact, as a fraction of ``v_t * duration``."""
-    ball_radius: float = 0.0485
+    ball_radius: float
     """Ball radius, for the spin term [m]."""
     gravity_normal: float = 0.0
     """Fraction of ``g_n * duration`` (gravity's normal part) the ball gains during the contact."""
