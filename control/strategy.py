@@ -1,10 +1,13 @@
-"""Strategy: who plays the ball, pass or spike and where to; the four arms' references every step.
+"""Strategy: who plays the ball, pass or spike and where to. Decisions only: it chooses the arms'
+joint plans, and the arm driver (`control.driver`) turns them into torques every substep.
 
 Decisions are made when the ball leaves the net or a robot: the flight is predicted, the earliest
 feasible intercept among the eligible robots picks the striker, the intent of the touch comes from
 the possession's plan (drawn from the match's one random generator when the possession starts), the
 target from the intent, the strike state from the mirror law and the arm's joint plan from the arm
 planner. A strike no robot can make is no attempt: the ball drops and the point is lost.
+
+Decisions read a copied `sim.physics.Observation` of the world, never MjData.
 """
 
 from __future__ import annotations
@@ -13,10 +16,11 @@ import math
 from collections import Counter
 from dataclasses import dataclass, replace
 
+import mujoco
 import numpy as np
 
-from control.arm.osc import OperationalSpaceController
-from control.arm.planner import ArmPlanner, JointPlan, PaddleTracker, PlanFailure
+from control.arm.joint_plan import JointPlan
+from control.arm.planner import ArmPlanner, PlanFailure
 from control.ball.aim import compute_best_feed_target
 from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import identify_impact_model
@@ -26,13 +30,16 @@ from control.ball.strike import NoStrike, StrikeState, plan_strike
 from control.ball.targets import TargetConfig, compute_pass_target, compute_spike_target
 from control.kinematics import ArenaKinematics
 from control.strategy_config import StrategyConfig
-from sim import NUM_ROBOTS, ROBOT_TEAM, ContactKind, Physics
+from sim import NUM_ROBOTS, ROBOT_TEAM, ArenaConfig, ContactKind
 from sim.arena import NET_SURFACE, paddle_geom_name
-from sim.constants import Team, team_robots
+from sim.constants import opponents, other_team, partner, team_robots
+from sim.contacts import ContactEvent
+from sim.events import AttemptEvent, Intent
 from sim.params import MatchParams
+from sim.physics import Observation
 from sim.referee import Phase, RefereeState
 
-_SPIKE, _PASS, _SERVE = "spike", "pass", "serve"
+_SPIKE, _PASS, _SERVE = Intent.SPIKE, Intent.PASS, Intent.SERVE
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -41,11 +48,11 @@ class StrategyState:
 
     plans: tuple[JointPlan, ...]
     """Current joint plan of each arm."""
-    intents: tuple[str, ...] = ()
+    intents: tuple[Intent, ...] = ()
     """Intents of the possession's remaining touches."""
     striker: int | None = None
     """Robot of the last planned strike."""
-    strike_intent: str | None = None
+    strike_intent: Intent | None = None
     """Intent of that strike."""
     planned_at: float = -math.inf
     """Time of the last decision [s]."""
@@ -58,41 +65,43 @@ class StrategyState:
 
 
 class Strategy:
-    """Plans the play and drives all four arms (operational-space control every step)."""
+    """Plans the play: which robot strikes, with what intent and target, and every arm's plan."""
 
-    def __init__(self, physics: Physics, cfg: StrategyConfig | None = None) -> None:
+    def __init__(
+        self,
+        arena: ArenaConfig,
+        mj_model: mujoco.MjModel,
+        kin: ArenaKinematics,
+        obs: Observation,
+        cfg: StrategyConfig | None = None,
+    ) -> None:
         self.cfg = cfg = cfg or StrategyConfig()
-        self.physics = physics
-        arena = physics.cfg
-        self.kin = ArenaKinematics(physics.model, arena)
-        self.osc = OperationalSpaceController(self.kin)
-        self.targets = self.osc.build_targets()
-        self.planner = ArmPlanner(self.kin)
-        self.tracker = PaddleTracker(self.kin)
+        self.arena = arena
+        self.kin = kin
+        self.planner = ArmPlanner(kin)
         self.zones = build_hitting_zones(arena.bases)
         self.timing = ArmTiming(latency=cfg.arm_latency, speed=cfg.arm_speed)
-        self.paddle_model = identify_impact_model(physics.model, paddle_geom_name(0))
-        self.net_model = identify_impact_model(physics.model, NET_SURFACE)
+        self.paddle_model = identify_impact_model(mj_model, paddle_geom_name(0))
+        self.net_model = identify_impact_model(mj_model, NET_SURFACE)
         self.replay = ContactReplay(arena, gravity_on=True)
         self.flight = build_flight_config(arena, gravity_on=True)
         self.ready_q = np.asarray(arena.ready_q, dtype=float)
         self.params = MatchParams()
-        self.state = StrategyState(plans=tuple(self._hold(r, 0.0) for r in range(NUM_ROBOTS)))
+        self.state = StrategyState(plans=self._hold_all(obs))
         self.failures: Counter[str] = Counter()
         """Why touches could not be planned (diagnostics only; not part of the state)."""
 
-    # --- every control step -------------------------------------------------------------------
-    def compute_torques(self) -> np.ndarray:
-        """Joint torques of all arms for the current state, shape (4, 7) [N m]."""
-        self.tracker.update_targets(self.state.plans, self.physics.data.time, self.targets)
-        return self.osc.update_from_physics(self.physics, self.targets)
+    @property
+    def plans(self) -> tuple[JointPlan, ...]:
+        """The joint plan each arm follows now."""
+        return self.state.plans
 
     # --- parameters and snapshots -------------------------------------------------------------
     def update_params(self, params: MatchParams) -> None:
         """Use `params` from the next decision on (gravity: the prediction follows at once)."""
         self.params = params
         if (self.flight.gravity > 0) != params.gravity:
-            self.flight = build_flight_config(self.physics.cfg, gravity_on=params.gravity)
+            self.flight = build_flight_config(self.arena, gravity_on=params.gravity)
             self.replay.set_gravity(params.gravity)
 
     def snapshot(self) -> StrategyState:
@@ -100,7 +109,6 @@ class Strategy:
 
     def restore(self, state: StrategyState) -> None:
         self.state = state
-        self.tracker.reset()
 
     # --- decisions ----------------------------------------------------------------------------
     def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
@@ -113,32 +121,36 @@ class Strategy:
             # The ball waits in front of the ready paddle's face, where the arm pushes it.
             pos, rot = self.kin.compute_paddle_transform(server, self.ready_q)
             return pos + self.cfg.float_gap * rot[:, 2], np.zeros(3)
-        base = np.asarray(self.physics.cfg.bases[server], dtype=float)
+        base = np.asarray(self.arena.bases[server], dtype=float)
         toward_net = -base / np.linalg.norm(base)
         pos = np.array([*(base + self.cfg.toss_reach * toward_net), self.cfg.toss_height])
         return pos, np.array([0.0, 0.0, self.cfg.toss_speed])
 
     def begin_serve(
-        self, now: float, referee: RefereeState, rng: np.random.Generator
-    ) -> list[dict]:
+        self, obs: Observation, referee: RefereeState, rng: np.random.Generator
+    ) -> list[AttemptEvent]:
         """Plan the serve of the ball just tossed; the others get ready."""
-        plans = tuple(self._hold(r, now) for r in range(NUM_ROBOTS))
-        self.state = StrategyState(plans=plans, planned_at=now)
-        return self._plan_touch(now, [referee.server], _SERVE, (), rng, feed=referee.receiver)
+        self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time)
+        return self._plan_touch(obs, [referee.server], _SERVE, (), rng, feed=referee.receiver)
 
-    def end_rally(self, now: float) -> None:
+    def end_rally(self, obs: Observation) -> None:
         """Everybody back to the ready pose."""
-        self.state = StrategyState(
-            plans=tuple(self._hold(r, now) for r in range(NUM_ROBOTS)), planned_at=now
-        )
+        self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time)
 
-    def update(self, now, contacts, game_events, referee: RefereeState, rng) -> list[dict]:
+    def update(
+        self,
+        obs: Observation,
+        contacts: tuple[ContactEvent, ...],
+        referee: RefereeState,
+        rng: np.random.Generator,
+    ) -> list[AttemptEvent]:
         """React to the ball leaving a robot or the net; returns ``attempt`` events.
 
         The next touch is planned as soon as the ball leaves the striker's paddle (the flight,
         net bounce included, is predicted exactly), so the next robot starts moving early; when
         the ball leaves the net the plan is kept if the ball is where it expected, else redone.
         """
+        now = obs.time
         if referee.phase not in (Phase.RALLY, Phase.SERVE_FLIGHT):
             return []
         left = [e for e in contacts if not e.begin]
@@ -154,13 +166,13 @@ class Strategy:
             if robot == state.striker and state.strike_intent == _PASS:
                 if state.intents:
                     return self._plan_touch(
-                        now, [3 - robot], state.intents[0], state.intents[1:], rng
+                        obs, [partner(robot)], state.intents[0], state.intents[1:], rng
                     )
                 return []
             if robot == state.striker or ROBOT_TEAM[robot] is not referee.possession:
-                return self._plan_return(now, robot, referee, rng)
-            if referee.touches < 3:  # An unplanned touch (a deflection): the partner spikes.
-                return self._plan_touch(now, [3 - robot], _SPIKE, (), rng)
+                return self._plan_return(obs, robot, referee, rng)
+            if referee.touches < referee.cfg.max_touches:  # A deflection: the partner spikes.
+                return self._plan_touch(obs, [partner(robot)], _SPIKE, (), rng)
             return []
         if any(e.kind == ContactKind.NET for e in left) and referee.phase is Phase.RALLY:
             if now - state.planned_at < 0.03:
@@ -171,89 +183,90 @@ class Strategy:
                 and ROBOT_TEAM[striker] is referee.possession
                 and state.t_hit is not None
                 and state.t_hit > now
-                and self._still_on_course(now, state)
+                and self._still_on_course(obs, state.t_hit, state.ball_at_hit)
             ):
                 return []
-            return self._plan_return(now, None, referee, rng)
+            return self._plan_return(obs, None, referee, rng)
         return []
 
-    def _plan_return(self, now, hitter: int | None, referee: RefereeState, rng) -> list[dict]:
+    def _plan_return(
+        self, obs: Observation, hitter: int | None, referee: RefereeState, rng
+    ) -> list[AttemptEvent]:
         """Plan the receiving team's first touch of the ball now heading to (or off) the net."""
         if hitter is None:
             team = referee.possession
             serve = referee.serve_in_play
         else:
-            team = Team.BLUE if ROBOT_TEAM[hitter] is Team.RED else Team.RED
+            team = other_team(ROBOT_TEAM[hitter])
             serve = referee.phase is Phase.SERVE_FLIGHT
         passes = 0
         if rng.random() < self.params.pass_probability:
             passes = int(rng.integers(1, 3))
         intents = (_PASS,) * passes + (_SPIKE,)
         eligible = [referee.receiver] if serve else list(team_robots(team))
-        return self._plan_touch(now, eligible, intents[0], intents[1:], rng)
+        return self._plan_touch(obs, eligible, intents[0], intents[1:], rng)
 
-    def _still_on_course(self, now: float, state: StrategyState) -> bool:
+    def _predict(self, obs: Observation):
+        return compute_flight(obs.ball_pos, obs.ball_vel, obs.ball_angvel, cfg=self.flight,
+                              t0=obs.time, replay=self.replay)  # fmt: skip
+
+    def _still_on_course(self, obs: Observation, t_hit: float, ball_at_hit) -> bool:
         """Whether the ball, predicted afresh, is where the current strike expects it."""
-        physics = self.physics
-        path = compute_flight(physics.ball_pos(), physics.ball_vel(), physics.ball_angvel(),
-                              cfg=self.flight, t0=now, replay=self.replay)  # fmt: skip
-        if not path.ok or state.t_hit > path.t_end:
+        path = self._predict(obs)
+        if not path.ok or t_hit > path.t_end:
             return False
-        return (
-            float(np.linalg.norm(path.position(state.t_hit) - state.ball_at_hit))
-            < self.cfg.replan_error
-        )
+        return float(np.linalg.norm(path.position(t_hit) - ball_at_hit)) < self.cfg.replan_error
 
     # --- helpers ------------------------------------------------------------------------------
-    def _arm_state(self, robot: int) -> tuple[np.ndarray, np.ndarray]:
-        d = self.physics.data
-        return d.qpos[self.physics.qpos_idx[robot]].copy(), d.qvel[
-            self.physics.dof_idx[robot]
-        ].copy()
-
-    def _hold(self, robot: int, now: float) -> JointPlan:
-        q, dq = self._arm_state(robot)
-        return self.planner.plan_move(
-            robot, q, dq, now=now, q_goal=self.ready_q, duration=self.cfg.settle_time
+    def _hold_all(self, obs: Observation) -> tuple[JointPlan, ...]:
+        """Every arm back to the ready pose from where it is."""
+        return tuple(
+            self.planner.plan_move(
+                r,
+                obs.arm_q[r].copy(),
+                obs.arm_dq[r].copy(),
+                now=obs.time,
+                q_goal=self.ready_q,
+                duration=self.cfg.settle_time,
+            )  # fmt: skip
+            for r in range(NUM_ROBOTS)
         )
 
     def _target(
-        self, intent: str, robot: int, hit_pos, rng, feed: int | None
+        self, obs: Observation, intent: Intent, robot: int, hit_pos, rng, feed: int | None
     ) -> tuple[np.ndarray, float]:
         p = self.params
         speed = p.ball_speed
         if intent == _PASS:
-            partner = 3 - robot
+            mate = partner(robot)
             cfg = TargetConfig(aim_noise=p.aim_noise, pass_time=self.cfg.pass_time)
-            q, _ = self._arm_state(partner)
-            paddle = self.kin.compute_paddle_pose(partner, q)[0]
+            paddle = self.kin.compute_paddle_pose(mate, obs.arm_q[mate].copy())[0]
             return compute_pass_target(
-                partner=self.zones[partner], flight=self.flight, rng=rng, partner_paddle=paddle,
+                partner=self.zones[mate], flight=self.flight, rng=rng, partner_paddle=paddle,
                 timing=self.timing, cfg=cfg,
             )  # fmt: skip
         T = (self.cfg.serve_time if intent == _SERVE else self.cfg.spike_time) / speed
-        opponents = [r for r in range(NUM_ROBOTS) if ROBOT_TEAM[r] is not ROBOT_TEAM[robot]]
+        others = opponents(robot)
         if intent == _SPIKE and rng.random() < self.cfg.kill_probability:
             cfg = TargetConfig(aim_noise=p.aim_noise, spike_time=T)
             return compute_spike_target(
-                hit_pos, opponents=[self.zones[r] for r in opponents], net=self.net_model,
+                hit_pos, opponents=[self.zones[r] for r in others], net=self.net_model,
                 flight=self.flight, rng=rng, cfg=cfg,
             )  # fmt: skip
-        zones = [self.zones[r] for r in ([feed] if feed is not None else opponents)]
+        zones = [self.zones[r] for r in ([feed] if feed is not None else others)]
         target = compute_best_feed_target(
             hit_pos, zones=zones, flight_time=T, net=self.net_model, flight=self.flight, rng=rng,
             aim_noise=p.aim_noise,
         )  # fmt: skip
         return target, T
 
-    def _plan_touch(self, now, eligible, intent, rest, rng, feed: int | None = None) -> list[dict]:
-        physics = self.physics
-        path = compute_flight(
-            physics.ball_pos(), physics.ball_vel(), physics.ball_angvel(), cfg=self.flight, t0=now,
-            replay=self.replay,
-        )  # fmt: skip
+    def _plan_touch(
+        self, obs: Observation, eligible, intent: Intent, rest, rng, feed: int | None = None
+    ) -> list[AttemptEvent]:
+        now = obs.time
+        path = self._predict(obs)
         paddles = [
-            self.kin.compute_paddle_pose(r, self._arm_state(r)[0])[0] for r in range(NUM_ROBOTS)
+            self.kin.compute_paddle_pose(r, obs.arm_q[r].copy())[0] for r in range(NUM_ROBOTS)
         ]
         order = []
         for robot in eligible:
@@ -263,20 +276,23 @@ class Strategy:
                 order.append((icpt.time, robot, icpt))
         order.sort(key=lambda item: item[0])
         if not order:
-            self.failures[f"{intent}: no intercept ({path.end})"] += 1
+            self.failures[f"{intent.value}: no intercept ({path.end})"] += 1
         for _, robot, icpt in order:
             for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
-                events = self._plan_strike(now, path, paddles, robot, icpt, choice, rest, rng, feed)
+                events = self._try_strikes(obs, path, paddles, robot, icpt, choice, rest, rng, feed)
                 if events:
                     return events
         return []
 
-    def _plan_strike(self, now, path, paddles, robot, icpt, intent, rest, rng, feed) -> list[dict]:
+    def _try_strikes(
+        self, obs: Observation, path, paddles, robot, icpt, intent: Intent, rest, rng, feed
+    ) -> list[AttemptEvent]:
         """`robot`'s strike with `intent`, trying delays and flight times; [] if none works."""
+        now = obs.time
         if intent != _PASS:
             rest = ()  # A spike ends the possession's plan.
-        target, T = self._target(intent, robot, icpt.pos, rng, feed)
-        q, dq = self._arm_state(robot)
+        target, T = self._target(obs, intent, robot, icpt.pos, rng, feed)
+        q, dq = obs.arm_q[robot].copy(), obs.arm_dq[robot].copy()
         delays = self.cfg.strike_delays
         if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.
             delays = tuple(d + 0.4 for d in delays)
@@ -290,26 +306,31 @@ class Strategy:
                 paddle_pos=paddles[robot], timing=self.timing,
             )  # fmt: skip
             if isinstance(strike, NoStrike):
-                self.failures[f"{intent}: {strike.reason}"] += 1
+                self.failures[f"{intent.value}: {strike.reason}"] += 1
                 continue
             plan = self.planner.plan_strike(
                 robot, q, dq, now=now, t_hit=strike.t_hit, face_pos=strike.face_pos,
                 normal=strike.normal, paddle_speed=strike.paddle_speed, ready_q=self.ready_q,
             )  # fmt: skip
             if isinstance(plan, PlanFailure):
-                self.failures[f"{intent}: arm: {plan.reason.split(':')[0]}"] += 1
+                self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
                 continue
             return self._commit(now, robot, intent, rest, plan, strike)
         return []
 
-    def _commit(self, now, robot, intent, rest, plan: JointPlan, strike: StrikeState) -> list[dict]:
+    def _commit(
+        self, now: float, robot: int, intent: Intent, rest, plan: JointPlan, strike: StrikeState
+    ) -> list[AttemptEvent]:
         plans = list(self.state.plans)
         plans[robot] = plan
         self.state = replace(self.state, plans=tuple(plans), intents=tuple(rest), striker=robot,
                              strike_intent=intent, planned_at=now, t_hit=float(strike.t_hit),
                              ball_at_hit=strike.ball_pos.copy())  # fmt: skip
-        return [{
-            "type": "attempt", "time": now, "robot": robot, "intent": intent,
-            "intercept": [float(x) for x in strike.ball_pos], "t_hit": float(strike.t_hit),
-            "target": [float(x) for x in strike.target],
-        }]  # fmt: skip
+        return [AttemptEvent(
+            time=now, robot=robot, intent=intent, t_hit=float(strike.t_hit),
+            intercept=_vec3(strike.ball_pos), target=_vec3(strike.target),
+        )]  # fmt: skip
+
+
+def _vec3(v) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))

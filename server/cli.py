@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import re
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import tyro
 
@@ -51,7 +52,12 @@ Command = (
     | Annotated[Bench, tyro.conf.subcommand("bench")]
 )
 
-RUNNERS = {Run: run_matches, Model: run_model, Demo: run_demo, Bench: run_bench}
+RUNNERS: dict[type, Callable[[Any], int]] = {
+    Run: run_matches,
+    Model: run_model,
+    Demo: run_demo,
+    Bench: run_bench,
+}
 
 
 def compute_usage_message(exc: ValueError) -> str:
@@ -63,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``spikeball`` console script; returns the exit code."""
     args = list(sys.argv[1:] if argv is None else argv)
     name = " ".join(a for a in args[:2] if not a.startswith("-")) or "spikeball"
-    cmd = tyro.cli(Command, args=args, prog="spikeball")  # type: ignore[call-overload]
+    cmd = tyro.cli(Command, args=args, prog="spikeball")
     try:
         cmd.check()
     except ValueError as exc:

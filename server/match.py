@@ -1,4 +1,4 @@
-"""The match loop: ``tick`` = physics -> referee -> strategy and controllers -> publish hook.
+"""The match loop: ``tick`` = physics (arms driven every substep) -> referee -> strategy -> publish.
 
 One thread owns everything here. Commands from other threads are queued (`submit`) and drained
 at the start of a tick, so a command never runs in the middle of one.
@@ -8,15 +8,19 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from control.driver import ArmDriver
 from control.strategy import Strategy, StrategyConfig
-from server.attempts import AttemptLog
+from server.attempts import AttemptLog, OpenAttempt
+from server.frames import StateFrame, build_state_frame, compute_body_names
 from sim import ArenaConfig, Physics
+from sim.config import check_count
+from sim.events import AttemptEvent, Event, ParamChangeEvent, RallyVoidedEvent
 from sim.history import History, Keyframe
 from sim.params import MatchParams, compute_param_change
 from sim.physics import PhysicsSnapshot, StepResult
@@ -48,7 +52,9 @@ class MatchConfig:
     referee: RefereeConfig = field(default_factory=RefereeConfig)
     """Rules (its `points_to_win` is overridden by `params.points_to_win`)."""
     strategy: StrategyConfig = field(default_factory=StrategyConfig)
-    """Play and control settings."""
+    """Play settings."""
+    substeps: int = 1
+    """Physics substeps per tick (control period = substeps x timestep)."""
     serve_pause: float = 0.5
     """Dead-ball time between a point (or a service fault) and the next toss [s]."""
     keyframe_interval: float = 0.1
@@ -65,6 +71,7 @@ class MatchConfig:
             raise ValueError(f"`games` must be an integer in [1, 10000], got {self.games!r}")
         if not 0 <= self.seed < 2**63:
             raise ValueError(f"`seed` must be in [0, 2^63), got {self.seed}")
+        check_count("substeps", self.substeps, 1, 10)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -75,13 +82,13 @@ class MatchSnapshot:
     physics: PhysicsSnapshot
     referee: RefereeState
     strategy: Any
-    rng: dict
+    rng: Mapping[str, Any]
     params: MatchParams
     game: int
     scores: tuple
     next_serve: float
     serve_state: PhysicsSnapshot | None
-    attempts: tuple
+    attempts: tuple[OpenAttempt, ...]
     n_events: int
 
     @property
@@ -101,18 +108,25 @@ class Match:
         self,
         cfg: MatchConfig | None = None,
         *,
-        publish: Callable[[Match, list[dict]], None] | None = None,
+        publish: Callable[[StateFrame, list[Event]], None] | None = None,
     ):
         self.cfg = cfg or MatchConfig()
         self.physics = Physics(self.cfg.arena)
         self.params = self.cfg.params
         self.rng = np.random.Generator(np.random.PCG64(self.cfg.seed))
-        self.strategy = Strategy(self.physics, self.cfg.strategy)
+        self.driver = ArmDriver(self.physics)
+        self.strategy = Strategy(
+            self.cfg.arena, self.physics.model, self.driver.kin, self.physics.observe(),
+            self.cfg.strategy,
+        )  # fmt: skip
+        self.driver.update_plans(self.strategy.plans)
+        self.body_names = compute_body_names(self.physics.model)
+        """Names of the bodies in every `StateFrame` (shared, static)."""
         self.referee = self._new_game_referee(first_server=int(self.rng.integers(4)))
         self.history = History(
             horizon=self.cfg.history_horizon, interval=self.cfg.keyframe_interval
         )
-        self.events: list[dict] = []
+        self.events: list[Event] = []
         """Every event of the timeline so far, in order."""
         self.tick_count = 0
         self.game = 1
@@ -123,6 +137,7 @@ class Match:
         net = self.cfg.arena.net
         self.attempts = AttemptLog(rim_inner=net.radius - net.rim_radius)
         self._commands: list[tuple[str, Any]] = []
+        """Parameter changes waiting for the next tick."""
         self._publish = publish
         self.physics.set_gravity(self.params.gravity)
         self.strategy.update_params(self.params)
@@ -145,9 +160,13 @@ class Match:
         return self.physics.time
 
     # --- the loop ------------------------------------------------------------------------------
-    def tick(self) -> list[dict]:
-        """Advance one control period; return the events it produced."""
-        out: list[dict] = []
+    def tick(self) -> list[Event]:
+        """Advance one control period; return the events it produced.
+
+        The pipeline: commands -> keyframe -> (toss) -> physics with the arm driver every substep
+        -> referee -> hit-success bookkeeping -> strategy decisions -> publish.
+        """
+        out: list[Event] = []
         self._drain_commands(out)
         if self.finished:
             return out
@@ -160,9 +179,7 @@ class Match:
         if self.referee.phase is Phase.DEAD_BALL and now >= self.next_serve - 1e-9:
             self._toss(now, out)
         try:
-            result = self.physics.step(
-                self.cfg.strategy.substeps, control=self.strategy.compute_torques
-            )
+            result = self.physics.step(self.cfg.substeps, control=self.driver.compute_torques)
         except Exception as exc:  # A controller failure voids the rally like a blow-up.
             log.exception("control step failed")
             result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")
@@ -172,23 +189,27 @@ class Match:
             self._void(now, result.diverged, out)
         else:
             self.referee, game_events = update_referee(self.referee, result.events, now)
-            out.extend(game_events)
-            self.attempts.update(game_events, now, out)
+            out.extend(self.attempts.update(game_events, now))
             if game_events and self.referee.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
                 self._after_point(now, out)
             elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS):
-                decisions = self._decide(
-                    self.strategy.update, now, result.events, game_events, self.referee, self.rng
-                )
-                self.attempts.update_started(decisions)
-                out.extend(decisions)
+                self._decide(out, self.strategy.update, self.physics.observe(), result.events,
+                             self.referee, self.rng)  # fmt: skip
         self.events.extend(out)
-        if self._publish is not None and out:
+        if self._publish is not None:
             try:
-                self._publish(self, out)
+                self._publish(self.frame(), out)
             except Exception:  # Publishing never raises into the loop.
                 log.exception("publish hook failed")
         return out
+
+    def frame(self) -> StateFrame:
+        """A frozen picture of the match now (what is published and drawn)."""
+        return build_state_frame(
+            tick=self.tick_count, physics=self.physics, referee=self.referee, game=self.game,
+            scores=self.scores, params=self.params, history_start=self.history.span[0],
+            finished=self.finished, body_names=self.body_names,
+        )  # fmt: skip
 
     def _new_game_referee(self, *, first_server: int) -> RefereeState:
         cfg = replace(self.cfg.referee, points_to_win=self.params.points_to_win)
@@ -199,7 +220,7 @@ class Match:
         arena = self.cfg.arena
         return (0.0, 0.0, arena.net.height + arena.ball.radius + 0.002)
 
-    def _drain_commands(self, out: list[dict]) -> None:
+    def _drain_commands(self, out: list[Event]) -> None:
         for name, value in self._commands:
             try:
                 new = compute_param_change(self.params, name, value)
@@ -215,32 +236,36 @@ class Match:
                     self.referee, cfg=replace(self.referee.cfg, points_to_win=int(value))
                 )
             self.strategy.update_params(self.params)
-            out.append({"type": "param_change", "time": self.physics.time, "name": name, "old": old,
-                        "new": getattr(new, name)})  # fmt: skip
+            out.append(ParamChangeEvent(time=self.physics.time, name=name, old=old,
+                                        new=getattr(new, name)))  # fmt: skip
         self._commands.clear()
 
-    def _toss(self, now: float, out: list[dict]) -> None:
+    def _toss(self, now: float, out: list[Event]) -> None:
         self._serve_state = self.physics.snapshot()
         pos, vel = self.strategy.compute_toss(self.referee.server)
         self.physics.set_ball(pos, vel)
         self.referee, events = begin_serve(self.referee, now)
         out.extend(events)
-        decisions = self._decide(self.strategy.begin_serve, now, self.referee, self.rng)
-        self.attempts.update_started(decisions)
-        out.extend(decisions)
+        self._decide(out, self.strategy.begin_serve, self.physics.observe(), self.referee, self.rng)
 
-    @staticmethod
-    def _decide(method, *args) -> list[dict]:
-        """Run a strategy decision; a failure there is logged and means no attempt."""
+    def _decide(self, out: list[Event], method, *args) -> None:
+        """Run a strategy decision: open its attempts, emit them, give the arms their plans.
+
+        A failure there is logged and means no attempt.
+        """
         try:
-            return method(*args)
+            decisions: list[AttemptEvent] = method(*args)
         except Exception:
             log.exception("strategy decision failed")
-            return []
+            decisions = []
+        self.attempts.update_started(decisions)
+        out.extend(decisions)
+        self.driver.update_plans(self.strategy.plans)
 
-    def _after_point(self, now: float, out: list[dict]) -> None:
-        self.attempts.update_rally_over(now, out)
-        self.strategy.end_rally(now)
+    def _after_point(self, now: float, out: list[Event]) -> None:
+        out.extend(self.attempts.update_rally_over(now))
+        self.strategy.end_rally(self.physics.observe())
+        self.driver.update_plans(self.strategy.plans)
         self.next_serve = now + self.cfg.serve_pause
         if self.referee.phase is Phase.GAME_OVER:
             self.scores = (*self.scores, self.referee.score)
@@ -248,7 +273,7 @@ class Match:
                 self.game += 1
                 self.referee = self._new_game_referee(first_server=int(self.rng.integers(4)))
 
-    def _void(self, now: float, reason: str, out: list[dict]) -> None:
+    def _void(self, now: float, reason: str, out: list[Event]) -> None:
         """Physics blew up: restore the state of the last toss, replay the point."""
         log.warning("physics diverged at t=%.3f s (%s): rally voided", now, reason)
         if self._serve_state is not None:
@@ -259,10 +284,11 @@ class Match:
         self.physics.set_gravity(self.params.gravity)
         self.physics.set_ball(self._parked_ball())
         self.referee = void_rally(self.referee)
-        self.strategy.end_rally(now)
-        self.attempts.open = []
+        self.strategy.end_rally(self.physics.observe())
+        self.driver.update_plans(self.strategy.plans)
+        self.attempts.open = ()
         self.next_serve = now + self.cfg.serve_pause
-        out.append({"type": "rally_voided", "time": now, "reason": reason})
+        out.append(RallyVoidedEvent(time=now, reason=reason))
 
     # --- snapshots and seeking -----------------------------------------------------------------
     def snapshot(self) -> MatchSnapshot:
@@ -278,7 +304,7 @@ class Match:
             scores=self.scores,
             next_serve=self.next_serve,
             serve_state=self._serve_state,
-            attempts=tuple(dict(a) for a in self.attempts.open),
+            attempts=self.attempts.open,
             n_events=len(self.events),
         )
 
@@ -288,12 +314,13 @@ class Match:
         self.physics.restore(snap.physics)
         self.referee = snap.referee
         self.strategy.restore(snap.strategy)
+        self.driver.reset(self.strategy.plans)
         self.rng.bit_generator.state = snap.rng
         self.params = snap.params
         self.strategy.update_params(self.params)
         self.game, self.scores, self.next_serve = snap.game, snap.scores, snap.next_serve
         self._serve_state = snap.serve_state
-        self.attempts.open = [dict(a) for a in snap.attempts]
+        self.attempts.open = snap.attempts
         del self.events[snap.n_events :]
         self._commands.clear()
 

@@ -18,7 +18,7 @@ class Pacer:
         self._factor = 0.0
         self._sim0 = 0.0
         self._wall0 = 0.0
-        self._last_sim = None
+        self._last_sim: float | None = None
 
     def update(self, sim_time: float, factor: float, *, max_lag: float = 0.25) -> None:
         """Sleep until the wall clock catches up with `sim_time` at `factor` (no-op when 0).

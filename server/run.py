@@ -10,7 +10,9 @@ from pathlib import Path
 
 from server.match import Match, MatchConfig
 from server.pacing import Pacer
+from server.summary import compute_summary
 from sim.config import check_range
+from sim.events import Event, GameOverEvent, PointEvent, RallyVoidedEvent
 from sim.params import MatchParams
 
 
@@ -58,52 +60,14 @@ class Run:
         return MatchConfig(seed=self.seed, games=self.games, params=params)
 
 
-def summarize(match, wall: float) -> dict:
+def summarize(match: Match, wall: float) -> dict:
     """The JSON summary of a finished (or stopped) run."""
-    events = match.events
-    points = [e for e in events if e["type"] == "point"]
-    touches = [e for e in events if e["type"] == "touch"]
-    results = [e for e in events if e["type"] == "attempt_result"]
-    rallies = sum(1 for e in events if e["type"] == "serve" and e["attempt"] == 1)
-    per_point, rally = [], 0
-    for e in events:
-        if e["type"] == "touch":
-            rally += 1
-        elif e["type"] == "point":
-            per_point.append(rally)
-            rally = 0
-        elif e["type"] == "rally_voided":
-            rally = 0
-    scores = [list(s) for s in match.scores]
+    scores = list(match.scores)
     if not match.finished:
-        scores.append(list(match.referee.score))
-    sim = match.time
-    return {
-        "scores": scores,
-        "games_finished": len(match.scores),
-        "points": len(points),
-        "rallies": rallies,
-        "touches": len(touches),
-        "mean_touches_per_point": round(len(touches) / len(points), 3) if points else 0.0,
-        "attempts": len(results),
-        "hit_success_rate": round(sum(r["success"] for r in results) / len(results), 4)
-        if results
-        else 0.0,
-        "points_on_serve": sum(1 for n in per_point if n <= 1),
-        "points_on_return": sum(1 for n in per_point if n == 2),
-        "voided_rallies": sum(1 for e in events if e["type"] == "rally_voided"),
-        "point_reasons": _count(p["reason"] for p in points),
-        "sim_seconds": round(sim, 3),
-        "wall_seconds": round(wall, 3),
-        "realtime_factor": round(sim / wall, 3) if wall > 0 else 0.0,
-    }
-
-
-def _count(items) -> dict:
-    out: dict = {}
-    for item in items:
-        out[item] = out.get(item, 0) + 1
-    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+        scores.append(match.referee.score)
+    summary = compute_summary(match.events, scores=scores, sim_seconds=match.time,
+                              wall_seconds=wall)  # fmt: skip
+    return {"games_finished": len(match.scores), **summary}
 
 
 def run_matches(cmd: Run) -> int:
@@ -116,8 +80,8 @@ def run_matches(cmd: Run) -> int:
         while not match.finished and match.time < cmd.max_sim_time:
             for event in match.tick():
                 if sink is not None:
-                    sink.write(json.dumps(event) + "\n")
-                if not cmd.quiet and event["type"] in ("point", "game_over", "rally_voided"):
+                    sink.write(json.dumps(event.to_dict()) + "\n")
+                if not cmd.quiet and isinstance(event, _PROGRESS):
                     print(
                         _progress(match, event, time.perf_counter() - start),
                         file=sys.stderr,
@@ -131,11 +95,15 @@ def run_matches(cmd: Run) -> int:
     return 0
 
 
-def _progress(match, event: dict, wall: float) -> str:
+_PROGRESS = (PointEvent, GameOverEvent, RallyVoidedEvent)
+
+
+def _progress(match: Match, event: Event, wall: float) -> str:
     t = f"[game {match.game} t={match.time:7.1f} s wall={wall:6.1f} s]"
-    if event["type"] == "point":
-        red, blue = event["score"]
-        return f"{t} point {event['team']:>4} ({event['reason']}): red {red} - blue {blue}"
-    if event["type"] == "game_over":
-        return f"{t} game over: {event['winner']} wins {event['score'][0]}-{event['score'][1]}"
-    return f"{t} rally voided: {event['reason']}"
+    if isinstance(event, PointEvent):
+        red, blue = event.score
+        return f"{t} point {event.team.value:>4} ({event.reason}): red {red} - blue {blue}"
+    if isinstance(event, GameOverEvent):
+        return f"{t} game over: {event.winner.value} wins {event.score[0]}-{event.score[1]}"
+    assert isinstance(event, RallyVoidedEvent)
+    return f"{t} rally voided: {event.reason}"

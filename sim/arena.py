@@ -91,7 +91,7 @@ def _add_net(spec: mujoco.MjSpec, cfg: ArenaConfig) -> None:
     for geom in [surface, *rims]:
         geom.solref = list(solref)
         geom.priority = 1
-        geom.friction = [cfg.friction, 0.005, 0.0001]
+        geom.friction = cfg.contact_friction
         _set_bits(geom, _OTHER_BITS)
     for k in range(net.legs):
         a = 2 * math.pi * (k + 0.5) / net.legs
@@ -100,7 +100,14 @@ def _add_net(spec: mujoco.MjSpec, cfg: ArenaConfig) -> None:
             name=f"net/leg{k}",
             type=mujoco.mjtGeom.mjGEOM_CAPSULE,
             size=[net.leg_radius, 0, 0],
-            fromto=[x, y, net.height - net.rim_radius, 1.1 * x, 1.1 * y, net.leg_radius],
+            fromto=[
+                x,
+                y,
+                net.height - net.rim_radius,
+                net.leg_splay * x,
+                net.leg_splay * y,
+                net.leg_radius,
+            ],
             rgba=[0.2, 0.2, 0.2, 1],
         )
         _set_bits(leg, _OTHER_BITS)
@@ -128,7 +135,7 @@ def _add_arm(spec: mujoco.MjSpec, cfg: ArenaConfig, robot: int) -> None:
         mass=paddle_cfg.mass,
         solref=list(solref),
         priority=1,
-        friction=[cfg.friction, 0.005, 0.0001],
+        friction=cfg.contact_friction,
         rgba=[0.85, 0.2, 0.2, 1] if robot in (0, 3) else [0.2, 0.35, 0.9, 1],
     )
     paddle.add_site(name=paddle_site_name(robot), pos=[0, 0, paddle_cfg.thickness / 2])
@@ -160,7 +167,7 @@ def build_arena_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
         size=[8, 8, 0.1],
         solref=list(cfg.ground_solref),
         priority=1,
-        friction=[cfg.friction, 0.005, 0.0001],
+        friction=cfg.contact_friction,
         rgba=[0.45, 0.6, 0.35, 1],
     )
     _set_bits(ground, _OTHER_BITS)
@@ -179,7 +186,7 @@ def build_arena_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[cfg.ball.radius, 0, 0],
         mass=cfg.ball.mass,
-        friction=[cfg.friction, 0.005, 0.0001],
+        friction=cfg.contact_friction,
         rgba=[1.0, 0.85, 0.1, 1],
     )
     _set_bits(ball_geom, _BALL_BITS)

@@ -57,6 +57,8 @@ class NetConfig:
     """Number of legs."""
     leg_radius: float = 0.012
     """Radius of a leg capsule [m]."""
+    leg_splay: float = 1.1
+    """A leg's foot is this many times farther from the net's axis than its top [1]."""
     restitution: float = 0.62
     """Coefficient of restitution of the net surface (a ball dropped from 1.52 m above the ground
     rebounds ~0.51 m above the net)."""
@@ -69,6 +71,7 @@ class NetConfig:
         check_range("net.restitution", self.restitution, 0.0, 1.0)
         check_range("net.rim_segments", self.rim_segments, 8, 256)
         check_range("net.legs", self.legs, 3, 16)
+        check_range("net.leg_splay", self.leg_splay, 1.0, 3.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -134,6 +137,12 @@ class ArenaConfig:
     """Ground contact (timeconst [s], dampratio): soft and critically damped, the ball does not bounce."""
     friction: float = 0.6
     """Sliding friction of every contact with the ball."""
+    torsional_friction: float = 0.005
+    """Torsional friction of every contact with the ball [m]."""
+    rolling_friction: float = 0.0001
+    """Rolling friction of every contact with the ball [m]."""
+    max_ball_speed: float = 60.0
+    """A ball faster than this is taken as a physics blow-up [m/s]."""
     timestep: float = 0.001
     """Physics timestep [s] (1 ms or less for fast balls)."""
     gravity: float = 9.81
@@ -157,10 +166,18 @@ class ArenaConfig:
             check_positive(f"torque_limits[{i}]", t)
         check_range("armature", self.armature, 0.0, 10.0)
         check_range("friction", self.friction, 0.0, 5.0)
+        check_range("torsional_friction", self.torsional_friction, 0.0, 1.0)
+        check_range("rolling_friction", self.rolling_friction, 0.0, 1.0)
+        check_positive("max_ball_speed", self.max_ball_speed)
         check_range("timestep", self.timestep, 1e-5, 0.002)
         check_range("gravity", self.gravity, 0.0, 100.0)
         check_positive("ground_solref[0]", self.ground_solref[0])
         check_positive("ground_solref[1]", self.ground_solref[1])
+
+    @property
+    def contact_friction(self) -> list[float]:
+        """MuJoCo friction triple of the ball's contacts: sliding, torsional, rolling."""
+        return [self.friction, self.torsional_friction, self.rolling_friction]
 
     def base_yaw(self, robot: int) -> float:
         """Yaw of `robot`'s base so that its x axis points at the net centre [rad]."""

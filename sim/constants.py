@@ -35,6 +35,21 @@ def check_robot(robot: int) -> int:
     return robot
 
 
+def partner(robot: int) -> int:
+    """The robot beside `robot`, on its team: 0 <-> 3, 1 <-> 2."""
+    return NUM_ROBOTS - 1 - check_robot(robot)
+
+
+def opponents(robot: int) -> tuple[int, ...]:
+    """The robots of the other team, in index order."""
+    return team_robots(other_team(ROBOT_TEAM[check_robot(robot)]))
+
+
+def other_team(team: Team) -> Team:
+    """The opposing team."""
+    return Team.BLUE if team is Team.RED else Team.RED
+
+
 def team_robots(team: Team) -> tuple[int, ...]:
     """Robot indices of `team`, in index order."""
     return tuple(i for i, t in enumerate(ROBOT_TEAM) if t is team)

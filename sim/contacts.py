@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import mujoco
@@ -10,21 +9,7 @@ import numpy as np
 
 from sim.arena import BALL, GROUND, NET_SURFACE, paddle_geom_name
 from sim.constants import NUM_ROBOTS, robot_prefix
-
-
-class ContactKind(enum.IntEnum):
-    """What the ball touched."""
-
-    NET = 1
-    """The net surface."""
-    RIM = 2
-    """The rim or a leg of the set (its frame)."""
-    PADDLE = 3
-    """A robot's paddle."""
-    ROBOT = 4
-    """Any other body of a robot (links, base)."""
-    GROUND = 5
-    """The ground."""
+from sim.events import ContactKind
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -41,16 +26,6 @@ class ContactEvent:
     """``True`` when the contact starts at this substep, ``False`` when it ends."""
     pos: tuple[float, float, float]
     """Ball centre at the substep, world frame [m]."""
-
-    def to_dict(self) -> dict:
-        """JSON-serialisable form."""
-        return {
-            "time": self.time,
-            "kind": self.kind.name.lower(),
-            "robot": self.robot,
-            "begin": self.begin,
-            "pos": list(self.pos),
-        }
 
 
 _NO_ROBOT = -1

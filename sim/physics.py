@@ -19,8 +19,6 @@ _BAD_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
 )
-MAX_BALL_SPEED = 60.0
-"""A ball faster than this is taken as a physics blow-up [m/s]."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -57,6 +55,24 @@ class PhysicsSnapshot:
         return int(self.state.nbytes)
 
 
+@dataclass(frozen=True, kw_only=True)
+class Observation:
+    """What the robots' decisions may know of the world at one instant (copied arrays)."""
+
+    time: float
+    """Simulation time [s]."""
+    ball_pos: np.ndarray
+    """Ball centre, world frame, shape (3,) [m]."""
+    ball_vel: np.ndarray
+    """Ball linear velocity, shape (3,) [m/s]."""
+    ball_angvel: np.ndarray
+    """Ball angular velocity, shape (3,) [rad/s]."""
+    arm_q: np.ndarray
+    """Joint positions of the four arms, shape (4, 7) [rad]."""
+    arm_dq: np.ndarray
+    """Joint speeds of the four arms, shape (4, 7) [rad/s]."""
+
+
 class Physics:
     """Owns the arena's MjModel and MjData; the only writer of MjData.
 
@@ -84,6 +100,7 @@ class Physics:
         self._tracker = ContactTracker(m)
         self._state_size = mujoco.mj_stateSize(m, _STATE)
         self._gravity_on = True
+        self._pose_data = mujoco.MjData(m)  # Scratch for `body_poses`; never stepped.
         self.reset()
 
     # --- state -------------------------------------------------------------------------------
@@ -121,6 +138,31 @@ class Physics:
         """Ball angular velocity, world frame, shape (3,) [rad/s]."""
         return self.data.qvel[self._ball_dof + 3 : self._ball_dof + 6].copy()
 
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every body's pose at the current state, world frame: positions (nbody, 3) [m] and
+        quaternions (nbody, 4) ``wxyz`` (copies; body 0 is the world).
+
+        After a step, MjData's own ``xpos`` still holds the poses computed before integration
+        (one substep old); these are computed from the current ``qpos`` in a scratch MjData, so
+        the simulation itself is untouched.
+        """
+        scratch = self._pose_data
+        scratch.qpos[:] = self.data.qpos
+        mujoco.mj_kinematics(self.model, scratch)
+        return scratch.xpos.copy(), scratch.xquat.copy()
+
+    def observe(self) -> Observation:
+        """The current ball and arm state, copied."""
+        d = self.data
+        return Observation(
+            time=float(d.time),
+            ball_pos=self.ball_pos(),
+            ball_vel=self.ball_vel(),
+            ball_angvel=self.ball_angvel(),
+            arm_q=d.qpos[self.qpos_idx],
+            arm_dq=d.qvel[self.dof_idx],
+        )
+
     def set_ball(self, pos, vel=(0.0, 0.0, 0.0), angvel=(0.0, 0.0, 0.0)) -> None:
         """Place the ball at `pos` [m] with velocity `vel` [m/s] and spin `angvel` [rad/s]."""
         pos, vel, angvel = (np.asarray(x, dtype=float).reshape(3) for x in (pos, vel, angvel))
@@ -134,10 +176,6 @@ class Physics:
         self.data.qvel[d : d + 3] = vel
         self.data.qvel[d + 3 : d + 6] = angvel
         mujoco.mj_forward(self.model, self.data)
-
-    def arm_q(self, robot: int) -> np.ndarray:
-        """Joint positions of `robot`'s arm, shape (7,) [rad]."""
-        return self.data.qpos[self.qpos_idx[check_robot(robot)]]
 
     def set_arm_q(self, robot: int, q) -> None:
         """Place `robot`'s arm at joint positions `q` [rad] at rest."""
@@ -187,7 +225,7 @@ class Physics:
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return StepResult(events=tuple(events), substeps=n, diverged="non-finite state")
         speed = float(np.linalg.norm(d.qvel[self._ball_dof : self._ball_dof + 3]))
-        if speed > MAX_BALL_SPEED:
+        if speed > self.cfg.max_ball_speed:
             return StepResult(
                 events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s"
             )

@@ -23,8 +23,20 @@ import math
 from dataclasses import dataclass, replace
 
 from sim.config import check_positive, check_range
-from sim.constants import NUM_ROBOTS, ROBOT_TEAM, Team, check_robot
-from sim.contacts import ContactEvent, ContactKind
+from sim.constants import NUM_ROBOTS, ROBOT_TEAM, Team, check_robot, other_team, partner
+from sim.contacts import ContactEvent
+from sim.events import (
+    ContactKind,
+    Event,
+    FaultEvent,
+    GameOverEvent,
+    GroundEvent,
+    NetEvent,
+    PointEvent,
+    RimEvent,
+    ServeEvent,
+    TouchEvent,
+)
 
 
 class Phase(enum.Enum):
@@ -121,14 +133,6 @@ class RefereeState:
     def serving_team(self) -> Team:
         return ROBOT_TEAM[self.server]
 
-    def team_score(self, team: Team) -> int:
-        return self.score[0 if team is Team.RED else 1]
-
-
-def other(team: Team) -> Team:
-    """The opposing team."""
-    return Team.BLUE if team is Team.RED else Team.RED
-
 
 def build_referee(
     cfg: RefereeConfig | None = None, *, first_server: int | None = None
@@ -139,7 +143,7 @@ def build_referee(
     return RefereeState(cfg=cfg, server=server, order_index=cfg.serve_order.index(server))
 
 
-def begin_serve(state: RefereeState, now: float) -> tuple[RefereeState, list[dict]]:
+def begin_serve(state: RefereeState, now: float) -> tuple[RefereeState, list[Event]]:
     """The ball is tossed for the server: start listening for the serve."""
     if state.phase is not Phase.DEAD_BALL:
         raise ValueError(
@@ -147,8 +151,9 @@ def begin_serve(state: RefereeState, now: float) -> tuple[RefereeState, list[dic
         )
     new = replace(state, phase=Phase.SERVE_TOSS, touches=0, last_toucher=None, net_since=None,
                   possession=state.serving_team, possession_start=now, serve_in_play=False)  # fmt: skip
-    event = {"type": "serve", "time": now, "server": state.server, "receiver": state.receiver,
-             "attempt": state.attempt}  # fmt: skip
+    event = ServeEvent(
+        time=now, server=state.server, receiver=state.receiver, attempt=state.attempt
+    )
     return new, [event]
 
 
@@ -160,52 +165,49 @@ def void_rally(state: RefereeState) -> RefereeState:
 
 
 def _point(
-    state: RefereeState, winner: Team, reason: str, now: float, out: list[dict]
+    state: RefereeState, winner: Team, reason: str, now: float, out: list[Event]
 ) -> RefereeState:
     red, blue = state.score
     red, blue = (red + 1, blue) if winner is Team.RED else (red, blue + 1)
     cfg = state.cfg
     if winner is state.serving_team:
-        server, index = 3 - state.server, state.order_index  # The partner: 0 <-> 3, 1 <-> 2.
+        server, index = partner(state.server), state.order_index
     else:
         index = (state.order_index + 1) % NUM_ROBOTS
         server = cfg.serve_order[index]
-    out.append(
-        {"type": "point", "time": now, "team": winner.value, "reason": reason, "score": [red, blue]}
-    )
+    out.append(PointEvent(time=now, team=winner, reason=reason, score=(red, blue)))
     lead = abs(red - blue)
     done = max(red, blue) >= cfg.points_to_win and lead >= cfg.win_by
     new = replace(state, score=(red, blue), server=server, order_index=index, attempt=1,
                   phase=Phase.GAME_OVER if done else Phase.DEAD_BALL, net_since=None,
                   winner=winner if done else None)  # fmt: skip
     if done:
-        out.append({"type": "game_over", "time": now, "winner": winner.value, "score": [red, blue]})
+        out.append(GameOverEvent(time=now, winner=winner, score=(red, blue)))
     return new
 
 
 def _fault(
-    state: RefereeState, team: Team, reason: str, now: float, out: list[dict]
+    state: RefereeState, team: Team, reason: str, now: float, out: list[Event]
 ) -> RefereeState:
-    out.append({"type": "fault", "time": now, "team": team.value, "reason": reason})
-    return _point(state, other(team), reason, now, out)
+    out.append(FaultEvent(time=now, team=team, reason=reason))
+    return _point(state, other_team(team), reason, now, out)
 
 
-def _service_fault(state: RefereeState, reason: str, now: float, out: list[dict]) -> RefereeState:
-    out.append({"type": "fault", "time": now, "team": state.serving_team.value, "reason": reason,
-                "attempt": state.attempt})  # fmt: skip
+def _service_fault(state: RefereeState, reason: str, now: float, out: list[Event]) -> RefereeState:
+    out.append(FaultEvent(time=now, team=state.serving_team, reason=reason, attempt=state.attempt))
     if state.attempt == 1:
         return replace(state, phase=Phase.DEAD_BALL, attempt=2, net_since=None)
-    return _point(state, other(state.serving_team), reason, now, out)
+    return _point(state, other_team(state.serving_team), reason, now, out)
 
 
-def _touch(state: RefereeState, robot: int, now: float, out: list[dict]) -> RefereeState:
+def _touch(state: RefereeState, robot: int, now: float, out: list[Event]) -> RefereeState:
     if robot == state.last_toucher and now - state.last_touch_time <= state.cfg.touch_window:
         return replace(state, last_touch_time=now)  # The same touch, still going on.
     team = ROBOT_TEAM[robot]
     if state.phase is Phase.SERVE_TOSS:
         if robot != state.server:
             return _service_fault(state, "serve_touched_by_other", now, out)
-        out.append({"type": "touch", "time": now, "robot": robot, "team": team.value, "touch": 1})
+        out.append(TouchEvent(time=now, robot=robot, team=team, touch=1))
         return replace(
             state, phase=Phase.SERVE_FLIGHT, last_toucher=robot, last_touch_time=now, touches=1
         )
@@ -225,35 +227,35 @@ def _touch(state: RefereeState, robot: int, now: float, out: list[dict]) -> Refe
     touches = state.touches + 1
     if touches > state.cfg.max_touches:
         return _fault(state, team, "too_many_touches", now, out)
-    out.append({"type": "touch", "time": now, "robot": robot, "team": team.value, "touch": touches})
+    out.append(TouchEvent(time=now, robot=robot, team=team, touch=touches))
     return replace(
         state, touches=touches, last_toucher=robot, last_touch_time=now, serve_in_play=False
     )
 
 
-def _net(state: RefereeState, event: ContactEvent, out: list[dict]) -> RefereeState:
+def _net(state: RefereeState, event: ContactEvent, out: list[Event]) -> RefereeState:
     now = event.time
     flicker = state.phase is Phase.RALLY and now - state.last_net_time <= state.cfg.pocket_window
     state = replace(state, net_since=now)
     if flicker and state.touches == 0:
         return state  # The same bounce, its contact flickering.
-    out.append({"type": "net", "time": now, "pos": list(event.pos)})
+    out.append(NetEvent(time=now, pos=event.pos))
     if state.phase is Phase.SERVE_TOSS:
         return _service_fault(state, "toss_dropped", now, out)
     if state.phase is Phase.SERVE_FLIGHT:
         if math.hypot(event.pos[0], event.pos[1]) > state.cfg.pocket_radius:
             return _service_fault(state, "serve_pocket", now, out)
-        return replace(state, phase=Phase.RALLY, possession=other(state.serving_team), touches=0,
+        return replace(state, phase=Phase.RALLY, possession=other_team(state.serving_team), touches=0,
                        last_toucher=None, last_net_time=now, possession_start=now, serve_in_play=True)  # fmt: skip
     if state.touches == 0:
-        return _fault(state, other(state.possession), "fell_back_on_net", now, out)
-    return replace(state, possession=other(state.possession), touches=0, last_toucher=None,
+        return _fault(state, other_team(state.possession), "fell_back_on_net", now, out)
+    return replace(state, possession=other_team(state.possession), touches=0, last_toucher=None,
                    last_net_time=now, possession_start=now)  # fmt: skip
 
 
-def _rim(state: RefereeState, event: ContactEvent, out: list[dict]) -> RefereeState:
+def _rim(state: RefereeState, event: ContactEvent, out: list[Event]) -> RefereeState:
     now = event.time
-    out.append({"type": "rim", "time": now, "pos": list(event.pos)})
+    out.append(RimEvent(time=now, pos=event.pos))
     if state.phase is Phase.SERVE_TOSS:
         return _service_fault(state, "toss_dropped", now, out)
     if state.phase is Phase.SERVE_FLIGHT:
@@ -262,7 +264,7 @@ def _rim(state: RefereeState, event: ContactEvent, out: list[dict]) -> RefereeSt
         return _fault(state, state.possession, "hit_rim", now, out)
     in_pocket = state.net_since is not None or now - state.last_net_time <= state.cfg.pocket_window
     if not in_pocket:
-        return _fault(state, other(state.possession), "fell_back_on_rim", now, out)
+        return _fault(state, other_team(state.possession), "fell_back_on_rim", now, out)
     if state.serve_in_play:
         return _service_fault(state, "serve_pocket", now, out)
     return state  # A pocket in a rally is legal.
@@ -270,13 +272,13 @@ def _rim(state: RefereeState, event: ContactEvent, out: list[dict]) -> RefereeSt
 
 def update_referee(
     state: RefereeState, events: tuple[ContactEvent, ...] | list[ContactEvent], now: float
-) -> tuple[RefereeState, list[dict]]:
+) -> tuple[RefereeState, list[Event]]:
     """Apply the contact `events` (time ordered) and the passage of time up to `now` [s].
 
-    Returns the new state and the game events it produced (JSON-serialisable dicts with ``type``
-    and ``time``): ``touch``, ``net``, ``rim``, ``ground``, ``fault``, ``point``, ``game_over``.
+    Returns the new state and the game events it produced (`sim.events`): touch, net, rim,
+    ground, fault, point, game_over.
     """
-    out: list[dict] = []
+    out: list[Event] = []
     for event in events:
         if state.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
             break
@@ -286,7 +288,9 @@ def update_referee(
                     event.time - state.net_since > state.cfg.roll_time
                     and state.phase is Phase.RALLY
                 ):
-                    state = _fault(state, other(state.possession), "rolled_on_net", event.time, out)
+                    state = _fault(
+                        state, other_team(state.possession), "rolled_on_net", event.time, out
+                    )
                     continue
                 state = replace(state, net_since=None, last_net_time=event.time)
             continue
@@ -295,7 +299,7 @@ def update_referee(
         elif event.kind == ContactKind.RIM:
             state = _rim(state, event, out)
         elif event.kind == ContactKind.GROUND:
-            out.append({"type": "ground", "time": event.time, "pos": list(event.pos)})
+            out.append(GroundEvent(time=event.time, pos=event.pos))
             if state.phase is Phase.SERVE_TOSS:
                 state = _service_fault(state, "toss_dropped", event.time, out)
             elif state.phase is Phase.SERVE_FLIGHT:
@@ -307,7 +311,7 @@ def update_referee(
             state = _touch(state, event.robot, event.time, out)
     if state.phase is Phase.RALLY:
         if state.net_since is not None and now - state.net_since > state.cfg.roll_time:
-            state = _fault(state, other(state.possession), "rolled_on_net", now, out)
+            state = _fault(state, other_team(state.possession), "rolled_on_net", now, out)
         elif now - state.possession_start > state.cfg.possession_timeout:
             state = _fault(state, state.possession, "possession_timeout", now, out)
     elif state.phase in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT):

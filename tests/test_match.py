@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from server.match import Match, MatchConfig
+from sim.events import ParamChangeEvent, RallyVoidedEvent, ServeEvent, TouchEvent, event_from_dict
 from sim.params import MatchParams
 
 
@@ -30,11 +31,12 @@ def played() -> Match:
 
 
 def test_match_plays_points_with_serves_touches_and_attempts(played):
-    kinds = {e["type"] for e in played.events}
+    kinds = {e.type for e in played.events}
     assert {"serve", "attempt", "touch", "net", "point"} <= kinds
     assert played.referee.score[0] + played.referee.score[1] >= 1
-    assert all(json.loads(json.dumps(e)) == e for e in played.events)  # JSON-serialisable.
-    times = [e["time"] for e in played.events]
+    for e in played.events:  # JSON-serialisable, and read back as the same event.
+        assert event_from_dict(json.loads(json.dumps(e.to_dict()))) == e
+    times = [e.time for e in played.events]
     assert times == sorted(times)
 
 
@@ -81,8 +83,8 @@ def test_parameter_change_is_an_event_and_takes_effect():
     match.set_param("gravity", False)
     match.set_param("ball_speed", 1.5)
     events = match.tick()
-    changes = [e for e in events if e["type"] == "param_change"]
-    assert [(c["name"], c["new"]) for c in changes] == [("gravity", False), ("ball_speed", 1.5)]
+    changes = [e for e in events if isinstance(e, ParamChangeEvent)]
+    assert [(c.name, c.new) for c in changes] == [("gravity", False), ("ball_speed", 1.5)]
     assert not match.physics.gravity_on and match.params.ball_speed == 1.5
 
 
@@ -92,7 +94,7 @@ def test_bad_parameter_is_rejected_and_nothing_changes(name, value):
     with pytest.raises(ValueError):
         match.set_param(name, value)
     assert match.params == MatchParams()
-    assert not [e for e in match.tick() if e["type"] == "param_change"]
+    assert not [e for e in match.tick() if isinstance(e, ParamChangeEvent)]
 
 
 def test_physics_blow_up_voids_the_rally_and_play_goes_on():
@@ -101,11 +103,11 @@ def test_physics_blow_up_voids_the_rally_and_play_goes_on():
     score = match.referee.score
     match.physics.data.qvel[match.physics.dof_idx[0, 3]] = np.nan
     events = match.tick()
-    assert [e["type"] for e in events if e["type"] == "rally_voided"] == ["rally_voided"]
+    assert [e.type for e in events if isinstance(e, RallyVoidedEvent)] == ["rally_voided"]
     assert match.referee.score == score
     _run(match, 5.0)
     assert np.isfinite(match.physics.data.qpos).all()
-    assert any(e["type"] == "serve" and e["time"] > match.time - 5.0 for e in match.events)
+    assert any(isinstance(e, ServeEvent) and e.time > match.time - 5.0 for e in match.events)
 
 
 def test_match_config_rejects_bad_games_count():
@@ -116,7 +118,7 @@ def test_match_config_rejects_bad_games_count():
 def test_a_failing_controller_voids_the_rally_and_the_loop_survives(monkeypatch):
     match = Match(MatchConfig(seed=2))
     _run(match, 1.0)
-    real = match.strategy.compute_torques
+    real = match.driver.compute_torques
     calls = {"n": 0}
 
     def flaky():
@@ -125,10 +127,10 @@ def test_a_failing_controller_voids_the_rally_and_the_loop_survives(monkeypatch)
             raise RuntimeError("injected controller fault")
         return real()
 
-    monkeypatch.setattr(match.strategy, "compute_torques", flaky)
+    monkeypatch.setattr(match.driver, "compute_torques", flaky)
     events = match.tick()
-    assert any(e["type"] == "rally_voided" and "injected" in e["reason"] for e in events)
+    assert any(isinstance(e, RallyVoidedEvent) and "injected" in e.reason for e in events)
     _run(match, 3.0)
-    voided_at = events[-1]["time"]
-    assert any(e["type"] == "serve" and e["time"] > voided_at for e in match.events)
-    assert any(e["type"] == "touch" and e["time"] > voided_at for e in match.events)
+    voided_at = events[-1].time
+    assert any(isinstance(e, ServeEvent) and e.time > voided_at for e in match.events)
+    assert any(isinstance(e, TouchEvent) and e.time > voided_at for e in match.events)

@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sim.constants import Team
-from sim.contacts import ContactEvent, ContactKind
+from sim.contacts import ContactEvent
+from sim.events import ContactKind, Event
 from sim.referee import (
     Phase,
     RefereeConfig,
@@ -38,9 +39,9 @@ def bounce(t, kind, robot=None, pos=CENTRE, duration=0.012):
     return [ev(t, kind, robot, True, pos), ev(t + duration, kind, robot, False, pos)]
 
 
-def play(state: RefereeState, script) -> tuple[RefereeState, list[dict]]:
+def play(state: RefereeState, script) -> tuple[RefereeState, list[Event]]:
     """Feed `script` (lists of events, or 'serve' to toss) to the referee; collect game events."""
-    out: list[dict] = []
+    out: list[Event] = []
     now = 0.0
     for item in script:
         if item == "serve":
@@ -52,8 +53,9 @@ def play(state: RefereeState, script) -> tuple[RefereeState, list[dict]]:
     return state, out
 
 
-def types(events, kind):
-    return [e for e in events if e["type"] == kind]
+def types(events, kind) -> list[dict]:
+    """The JSON form of the events of type `kind`."""
+    return [e.to_dict() for e in events if e.type == kind]
 
 
 GOOD_SERVE = ["serve", bounce(0.1, PADDLE, 0), bounce(0.3, NET)]  # Robot 0 serves to robot 2.

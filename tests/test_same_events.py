@@ -32,7 +32,7 @@ def test_seeded_game_gives_the_recorded_events(name, seed, gravity):
     events: list[dict] = []
     while match.time < SECONDS:
         events.extend(match.tick())
-    got = [json.loads(json.dumps(e)) for e in events if e["time"] <= SECONDS]
+    got = [json.loads(json.dumps(e.to_dict())) for e in events if e.time <= SECONDS]
     for k, (a, b) in enumerate(zip(got, expected)):
         assert a == b, f"event {k} differs"
     assert len(got) == len(expected)

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Annotated
+from typing import Annotated, Any
 
 import tyro
 
@@ -26,7 +27,7 @@ BenchCommand = (
     | Annotated[BenchHistory, tyro.conf.subcommand("history")]
 )
 
-_RUNNERS = {
+_RUNNERS: dict[type, Callable[[Any], int]] = {
     BenchPhysics: run_bench_physics,
     BenchBounce: run_bench_bounce,
     BenchControl: run_bench_control,
@@ -39,7 +40,7 @@ _RUNNERS = {
 class Bench:
     """Measure a figure of the project (``spikeball bench NAME --help`` for each)."""
 
-    which: tyro.conf.OmitSubcommandPrefixes[BenchCommand]  # type: ignore[valid-type]
+    which: tyro.conf.OmitSubcommandPrefixes[BenchCommand]
     """The benchmark to run."""
 
     def check(self) -> None:
