@@ -6,9 +6,13 @@ import numpy as np
 import pytest
 
 from control.ball import build_flight_config, build_hitting_zones, identify_impact_model
-from control.ball.aim import compute_falls_back, compute_feed_score, compute_feed_target
+from control.ball.aim import (
+    compute_falls_back,
+    compute_feed_score,
+    compute_feed_target,
+    compute_spike_target,
+)
 from control.ball.strike import compute_launch_velocity
-from control.ball.targets import compute_spike_target
 from sim import ArenaConfig
 from sim.arena import NET_SURFACE
 
@@ -60,7 +64,9 @@ def test_a_slow_drop_at_the_net_centre_falls_back_onto_the_set(world):
 @pytest.mark.parametrize("seed", range(5))
 def test_kill_spikes_never_aim_at_a_rebound_back_onto_the_set(world, seed):
     flight, net, zones = world
-    target, T = compute_spike_target(
-        HIT, opponents=[zones[1], zones[2]], net=net, flight=flight, rng=np.random.default_rng(seed)
-    )
+    T = 0.4
+    target = compute_spike_target(
+        HIT, opponents=[zones[1], zones[2]], net=net, flight=flight, rng=np.random.default_rng(seed),
+        flight_time=T, aim_noise=0.02,
+    )  # fmt: skip
     assert not compute_falls_back(target, _landing_velocity(target, flight, T), net, flight)

@@ -9,9 +9,15 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from control.ball.aim import (
+    TargetConfig,
+    compute_pass_target,
+    compute_rebound_clearance,
+    compute_spike_target,
+)
 from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import ImpactModel, identify_impact_model
-from control.ball.intercept import build_hitting_zones
+from control.ball.intercept import ArmTiming, build_hitting_zones
 from control.ball.net_replay import ContactReplay
 from control.ball.strike import (
     NoStrike,
@@ -21,11 +27,6 @@ from control.ball.strike import (
     compute_min_speed_time,
     compute_mirror_law,
     compute_strike,
-)
-from control.ball.targets import (
-    compute_pass_target,
-    compute_rebound_clearance,
-    compute_spike_target,
 )
 from server.bench.strike import measure_strikes
 from sim import ArenaConfig
@@ -207,38 +208,46 @@ def test_ball_that_never_reaches_the_zone_gives_no_strike(replay, paddle):
 def test_spike_target_is_inside_the_rim_and_reproducible_with_a_seed(mj_model):
     net = identify_impact_model(mj_model, NET_SURFACE)
     opponents = [ZONES[1], ZONES[2]]
-    hit = np.array([0.6, 0.6, 0.6])
-    a = compute_spike_target(
-        hit, opponents=opponents, net=net, flight=FLIGHT, rng=np.random.default_rng(3)
-    )
-    b = compute_spike_target(
-        hit, opponents=opponents, net=net, flight=FLIGHT, rng=np.random.default_rng(3)
-    )
-    assert np.array_equal(a[0], b[0]) and a[1] == b[1]
-    target = a[0]
+    hit, T = np.array([0.6, 0.6, 0.6]), 0.4
+
+    def spike(seed):
+        return compute_spike_target(
+            hit, opponents=opponents, net=net, flight=FLIGHT, rng=np.random.default_rng(seed),
+            flight_time=T, aim_noise=0.02,
+        )  # fmt: skip
+
+    target = spike(3)
+    assert np.array_equal(target, spike(3)) and not np.array_equal(target, spike(4))
     assert math.hypot(target[0], target[1]) <= FLIGHT.surface_radius - FLIGHT.ball_radius
     assert target[2] == pytest.approx(CFG.net.height + CFG.ball.radius)
     # The chosen point's rebound stays clearer of the opponents than a spike at the centre.
     centre = np.array([0.0, 0.0, target[2]])
 
     def clearance(p):
-        v_land = compute_launch_velocity(hit, p, a[1], FLIGHT.g_vec) + FLIGHT.g_vec * a[1]
+        v_land = compute_launch_velocity(hit, p, T, FLIGHT.g_vec) + FLIGHT.g_vec * T
         return compute_rebound_clearance(p, v_land, opponents, net, FLIGHT)
 
     assert clearance(target) > clearance(centre)
     assert clearance(target) > 0.0
 
 
-def test_pass_target_is_above_the_partner_zone_with_time_to_reach_it():
-    partner = ZONES[3]
-    target, T = compute_pass_target(
-        partner=partner,
-        flight=FLIGHT,
-        rng=np.random.default_rng(0),
-        partner_paddle=(1.0, -1.0, 2.0),
-    )
+def test_pass_target_is_above_the_partner_zone_and_gives_the_partner_time_to_reach_it():
+    partner, timing, slack = ZONES[3], ArmTiming(latency=0.1, speed=1.0), TargetConfig().pass_slack
+
+    def pass_to(paddle):
+        return compute_pass_target(
+            partner=partner, flight=FLIGHT, rng=np.random.default_rng(0), flight_time=0.6,
+            aim_noise=0.02, partner_paddle=paddle, timing=timing,
+        )  # fmt: skip
+
+    target, T = pass_to(None)
     assert partner.contains(target, tol=0.05)
-    assert T >= 0.6
+    assert T == 0.6  # No paddle given: the preferred flight time.
+    assert pass_to(target)[1] == 0.6  # A paddle already there: the preferred time too.
+    far = target + np.array([0.0, 0.0, 1.5])  # 1.5 m above the target: 1.6 s to get there.
+    target_far, T_far = pass_to(far)
+    assert np.array_equal(target_far, target)
+    assert T_far == pytest.approx(0.1 + 1.5 / 1.0 + slack)  # The partner's reach time binds.
 
 
 def test_kinematic_paddle_sends_the_ball_to_its_target_within_5cm():

@@ -1,5 +1,9 @@
 """The ball side: flight prediction, net replay, impact models, intercepts, strike solutions, aim."""
 
+from control.ball.aim import TargetConfig as TargetConfig
+from control.ball.aim import compute_best_feed_target as compute_best_feed_target
+from control.ball.aim import compute_pass_target as compute_pass_target
+from control.ball.aim import compute_spike_target as compute_spike_target
 from control.ball.flight import FlightConfig as FlightConfig
 from control.ball.flight import FlightPath as FlightPath
 from control.ball.flight import build_flight_config as build_flight_config
@@ -17,6 +21,3 @@ from control.ball.strike import StrikeLimits as StrikeLimits
 from control.ball.strike import StrikeState as StrikeState
 from control.ball.strike import compute_strike as compute_strike
 from control.ball.strike import plan_strike as plan_strike
-from control.ball.targets import TargetConfig as TargetConfig
-from control.ball.targets import compute_pass_target as compute_pass_target
-from control.ball.targets import compute_spike_target as compute_spike_target

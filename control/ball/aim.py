@@ -1,26 +1,62 @@
-"""Aim points on the net that feed the ball to a chosen opponent (a returnable shot)."""
+"""Where to send the ball: onto the net (a spike away from the opponents, or a feed to one of them)
+or above the partner (a pass).
+
+Net aim points are the ball centre at contact, searched on rings of candidate points inside the rim
+and judged by the predicted net rebound (`compute_rebound`): a rebound that comes down on the set
+again loses the point. Every function is pure given a seeded ``numpy.random.Generator``; the aim
+noise is the only random part.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from control.ball.flight import FlightConfig
 from control.ball.impact import ImpactModel
-from control.ball.intercept import HittingZone
+from control.ball.intercept import ArmTiming, HittingZone
 from control.ball.strike import compute_launch_velocity
 
 _REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
+"""Sample times of a net rebound, every 10 ms for 1.5 s [s]."""
 
 
-def compute_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig):
-    """The net rebound of a ball landing at `land_pos` with `land_vel`, sampled every 10 ms for
-    1.5 s, up to its first return to the net's height: ``(points (n, 3) [m], falls_back)`` where
-    `falls_back` says it comes down on the set again (a fault: "the ball bounces and falls back
-    onto the net or rim")."""
+@dataclass(frozen=True, kw_only=True)
+class TargetConfig:
+    """How aim points are searched (flight times and aim noise are the caller's)."""
+
+    spike_margin: float = 0.06
+    """Gap kept between a spike's contact point and the rim (beyond the ball radius) [m]."""
+    spike_rings: int = 4
+    """Rings of candidate net points for a spike (plus the centre)."""
+    spike_sectors: int = 16
+    """Candidate net points per ring for a spike."""
+    feed_margin: float = 0.08
+    """Gap kept between a feed's contact point and the rim (beyond the ball radius) [m]."""
+    feed_rings: int = 5
+    """Rings of candidate net points for a feed (plus the centre)."""
+    feed_sectors: int = 24
+    """Candidate net points per ring for a feed."""
+    pass_height: float = 0.6
+    """Height of the pass target above the ground [m]."""
+    pass_radius: float = 0.5
+    """Distance of the pass target from the partner's base axis, toward the net [m]."""
+    pass_slack: float = 0.1
+    """Extra time the partner gets beyond its reach time [s]."""
+
+
+# --- the net rebound ------------------------------------------------------------------------------
+def _fly_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> np.ndarray:
+    """Ball centres of the net rebound at `_REBOUND_TIMES`, shape (151, 3) [m]."""
     v = net.compute_exit_velocity(np.asarray(land_vel, dtype=float), np.array([0.0, 0.0, 1.0]))
-    pts = np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
+    return np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
+
+
+def _cut_rebound(pts: np.ndarray, flight: FlightConfig) -> tuple[np.ndarray, bool]:
+    """`pts` up to the rebound's first return to the net's height, and whether it falls back."""
     above = pts[:, 2] > flight.net_height + flight.ball_radius
     above[0] = True  # The landing point itself.
     if above.all():
@@ -30,10 +66,38 @@ def compute_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig):
     return pts[:first_low], falls_back
 
 
+def compute_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig):
+    """The net rebound of a ball landing at `land_pos` with `land_vel`, sampled every 10 ms for
+    1.5 s, up to its first return to the net's height: ``(points (n, 3) [m], falls_back)`` where
+    `falls_back` says it comes down on the set again (a fault: "the ball bounces and falls back
+    onto the net or rim")."""
+    return _cut_rebound(_fly_rebound(land_pos, land_vel, net, flight), flight)
+
+
 def compute_falls_back(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> bool:
     """Whether the net rebound of a ball landing at `land_pos` with `land_vel` comes down on the
     set again."""
     return compute_rebound(land_pos, land_vel, net, flight)[1]
+
+
+def _clearance(pts: np.ndarray, opponents: Sequence[HittingZone]) -> float:
+    pts = pts[pts[:, 2] > 0.0]
+    best = math.inf
+    for zone in opponents:
+        inside = (pts[:, 2] >= zone.z_min) & (pts[:, 2] <= zone.z_max)
+        if inside.any():
+            rho = np.hypot(pts[inside, 0] - zone.center[0], pts[inside, 1] - zone.center[1])
+            best = min(best, float((rho - zone.r_max).min()))
+    return best if math.isfinite(best) else 10.0
+
+
+def compute_rebound_clearance(
+    land_pos, land_vel, opponents: Sequence[HittingZone], net: ImpactModel, flight: FlightConfig
+) -> float:
+    """How far the net rebound (over 1.5 s) stays from the opponents' zones [m] (larger is better):
+    the smallest horizontal distance outside any opponent's outer circle while the ball is within
+    that opponent's height window (0 or less: the rebound enters the zone; 10 if never in one)."""
+    return _clearance(_fly_rebound(land_pos, land_vel, net, flight), opponents)
 
 
 def compute_feed_score(
@@ -55,23 +119,15 @@ def compute_feed_score(
     return float(1.0 - miss.min())
 
 
-def compute_feed_target(
-    hit_pos,
-    *,
-    zone: HittingZone,
-    flight_time: float,
-    net: ImpactModel,
-    flight: FlightConfig,
-    rng: np.random.Generator,
-    aim_noise: float,
-    margin: float = 0.08,
-    rings: int = 5,
-    sectors: int = 24,
-) -> tuple[np.ndarray, float]:
-    """Aim point on the net (ball centre at contact) whose predicted rebound goes through the
-    middle of `zone`, for a shot from `hit_pos` with `flight_time` [s]; then perturbed by a normal
-    aim error of `aim_noise` [m] (kept `margin` [m] inside the rim). Returns the point and its
-    `compute_feed_score` before the perturbation."""
+# --- aim points on the net ------------------------------------------------------------------------
+def _search_net(
+    hit_pos, flight_time: float, flight: FlightConfig, *, margin: float, rings: int, sectors: int,
+    score: Callable[[np.ndarray, np.ndarray], float],
+) -> tuple[np.ndarray, float, float]:  # fmt: skip
+    """The net point (the centre, then `rings` rings of `sectors` points inside
+    ``surface_radius - r_ball - margin``) whose ``score(point, landing velocity)`` is highest for
+    a shot from `hit_pos` in `flight_time` [s] (the centre if none beats ``-inf``): ``(point,
+    score, radius searched)``."""
     r_max = flight.surface_radius - flight.ball_radius - margin
     z = flight.net_height + flight.ball_radius
     best, best_score = np.array([0.0, 0.0, z]), -math.inf
@@ -84,36 +140,101 @@ def compute_feed_target(
                 compute_launch_velocity(hit_pos, p, flight_time, flight.g_vec)
                 + flight.g_vec * flight_time
             )
-            score = compute_feed_score(p, v_land, zone, net, flight)
-            if score > best_score + 1e-9:
-                best, best_score = p, score
-    target = best.copy()
+            s = score(p, v_land)
+            if s > best_score + 1e-9:
+                best, best_score = p, s
+    return best, best_score, r_max
+
+
+def _add_aim_noise(point, rng: np.random.Generator, aim_noise: float, r_max: float) -> np.ndarray:
+    """`point` moved by a horizontal normal aim error of `aim_noise` [m], kept within `r_max` [m]
+    of the net's axis."""
+    target = np.array(point, dtype=float)
     target[:2] += rng.normal(0.0, aim_noise, 2)
     rho = math.hypot(target[0], target[1])
     if rho > r_max:
         target[:2] *= r_max / rho
-    return target, best_score
+    return target
+
+
+def compute_spike_target(
+    hit_pos, *, opponents: Sequence[HittingZone], net: ImpactModel, flight: FlightConfig,
+    rng: np.random.Generator, flight_time: float, aim_noise: float, cfg: TargetConfig | None = None,
+) -> np.ndarray:  # fmt: skip
+    """Aim point on the net of a spike struck at `hit_pos` with `flight_time` [s]: of the
+    candidates whose rebound does not fall back onto the set, the one whose rebound stays
+    farthest from the opponents' zones (`compute_rebound_clearance`), moved by a normal aim error
+    of `aim_noise` [m] (kept ``spike_margin`` inside the rim)."""
+    cfg = cfg or TargetConfig()
+
+    def score(p, v_land) -> float:
+        pts = _fly_rebound(p, v_land, net, flight)
+        if _cut_rebound(pts, flight)[1]:
+            return -math.inf  # A rebound back onto the set loses the point.
+        return _clearance(pts, opponents)
+
+    best, _, r_max = _search_net(
+        hit_pos, flight_time, flight, margin=cfg.spike_margin, rings=cfg.spike_rings,
+        sectors=cfg.spike_sectors, score=score,
+    )  # fmt: skip
+    return _add_aim_noise(best, rng, aim_noise, r_max)
+
+
+def compute_feed_target(
+    hit_pos, *, zone: HittingZone, flight_time: float, net: ImpactModel, flight: FlightConfig,
+    rng: np.random.Generator, aim_noise: float, cfg: TargetConfig | None = None,
+) -> tuple[np.ndarray, float]:  # fmt: skip
+    """Aim point on the net whose predicted rebound goes through the middle of `zone`, for a shot
+    from `hit_pos` with `flight_time` [s], moved by a normal aim error of `aim_noise` [m] (kept
+    ``feed_margin`` inside the rim). Returns the point and its `compute_feed_score` before the
+    aim error."""
+    cfg = cfg or TargetConfig()
+    best, best_score, r_max = _search_net(
+        hit_pos, flight_time, flight, margin=cfg.feed_margin, rings=cfg.feed_rings,
+        sectors=cfg.feed_sectors, score=lambda p, v: compute_feed_score(p, v, zone, net, flight),
+    )  # fmt: skip
+    return _add_aim_noise(best, rng, aim_noise, r_max), best_score
 
 
 def compute_best_feed_target(
-    hit_pos,
-    *,
-    zones,
-    flight_time: float,
-    net: ImpactModel,
-    flight: FlightConfig,
-    rng: np.random.Generator,
-    aim_noise: float,
-) -> np.ndarray:
+    hit_pos, *, zones: Sequence[HittingZone], flight_time: float, net: ImpactModel,
+    flight: FlightConfig, rng: np.random.Generator, aim_noise: float,
+    cfg: TargetConfig | None = None,
+) -> np.ndarray:  # fmt: skip
     """`compute_feed_target` for each of `zones` (in order); the target that suits its zone best."""
     best = None
     for zone in zones:
         target, score = compute_feed_target(
             hit_pos, zone=zone, flight_time=flight_time, net=net, flight=flight, rng=rng,
-            aim_noise=aim_noise,
+            aim_noise=aim_noise, cfg=cfg,
         )  # fmt: skip
         if best is None or score > best[1]:
             best = (target, score)
     if best is None:
         raise ValueError("`zones` must name at least one hitting zone")
     return best[0]
+
+
+# --- passes ---------------------------------------------------------------------------------------
+def compute_pass_target(
+    *, partner: HittingZone, flight: FlightConfig, rng: np.random.Generator, flight_time: float,
+    aim_noise: float, partner_paddle=None, timing: ArmTiming | None = None,
+    cfg: TargetConfig | None = None,
+) -> tuple[np.ndarray, float]:  # fmt: skip
+    """Aim point above the partner's hitting zone and a flight time that lets the partner get there.
+
+    The point is ``pass_radius`` from the partner's base axis toward the net, at ``pass_height``,
+    moved by a normal aim error of `aim_noise` [m]; the flight time is the preferred
+    `flight_time` [s], or longer: at least the reach time of the partner's paddle plus
+    ``pass_slack``.
+    """
+    cfg = cfg or TargetConfig()
+    timing = timing or ArmTiming()
+    c = np.asarray(partner.center, dtype=float)
+    toward_net = -c / (np.linalg.norm(c) or 1.0)
+    target = np.array([*(c + cfg.pass_radius * toward_net), cfg.pass_height])
+    target[:2] += rng.normal(0.0, aim_noise, 2)
+    T = flight_time
+    if partner_paddle is not None:
+        T = max(T, timing.compute_reach_time(partner_paddle, target) + cfg.pass_slack)
+    return target, T

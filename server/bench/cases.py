@@ -9,6 +9,13 @@ import numpy as np
 from control.ball.flight import FlightConfig
 from sim.config import ArenaConfig
 
+SPIKE_TIME = 0.3
+"""Flight time of the benchmarks' spikes [s] (the match's: `StrategyConfig.spike_time`)."""
+PASS_TIME = 0.6
+"""Preferred flight time of the benchmarks' passes [s] (the match's: `StrategyConfig.pass_time`)."""
+AIM_NOISE = 0.005
+"""Aim noise of the benchmarks' spike and pass targets [m] (the match's: `MatchParams.aim_noise`)."""
+
 
 def compute_drop_cases(rng, grav: bool, n: int, cfg: ArenaConfig):
     """Balls that hit the net and stay clear of the arms and ground for 1 s."""
