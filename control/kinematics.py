@@ -30,6 +30,24 @@ _FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+def _solve_checked(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """`solve_linear` through the public API (when numpy's private gufunc is not there)."""
+    x = np.linalg.solve(a, b[..., None])[..., 0]
+    if out is None:
+        return x
+    out[...] = x
+    return out
+
+
+# solve_linear(a, b, out=None): x with ``a x = b`` for stacks of square matrices a (..., m, m) and
+# vectors b (..., m). The gufunc behind np.linalg.solve, without its ~3 us of Python checks per
+# call; a singular `a` gives NaN (and a RuntimeWarning) instead of LinAlgError.
+try:
+    from numpy.linalg._umath_linalg import solve1 as solve_linear
+except ImportError:  # pragma: no cover - numpy layout change
+    solve_linear = _solve_checked
+
+
 def _mj_pose(pos: np.ndarray, wxyz: np.ndarray) -> pin.SE3:
     return pin.SE3(
         pin.Quaternion(float(wxyz[0]), *map(float, wxyz[1:])).matrix(), np.array(pos, dtype=float)
@@ -171,13 +189,6 @@ class ArenaKinematics:
         self.bias_acc = np.zeros((n, 6))
         """Paddle acceleration at zero joint acceleration, ``Jdot qdot``, shape (4, 6) [m/s^2, rad/s^2]."""
         self.ready_q = np.asarray(cfg.ready_q, dtype=float)
-        self.shoulders = np.zeros((NUM_ROBOTS, 3))
-        """World position of each arm's shoulder (joint 2 axis), shape (4, 3) [m]."""
-        for robot, (model, data) in enumerate(zip(self.arm_models, self._arm_datas)):
-            pin.forwardKinematics(model, data, pin.neutral(model))
-            self.shoulders[robot] = data.oMi[2].translation
-        self.reach = self._sample_reach()
-        """Largest distance from shoulder to paddle centre over random joint vectors [m]."""
 
     def _sample_reach(self, samples: int = 3000) -> float:
         model, data, frame = self.arm_models[0], self._arm_datas[0], self._arm_frames[0]

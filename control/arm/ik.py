@@ -21,12 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.kinematics import NQ, ArenaKinematics
-
-try:  # The gufunc behind np.linalg.solve without its ~3 us of Python checks per call.
-    from numpy.linalg._umath_linalg import solve1 as _solve
-except ImportError:  # pragma: no cover - numpy layout change
-    _solve = np.linalg.solve
+from control.kinematics import NQ, ArenaKinematics, solve_linear
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -133,7 +128,7 @@ def compute_pose_ik(
         secondary = weight * (1.0 + cfg.minmax_gain * r**4) * (q_ref - q)
         secondary += (cfg.null_gain * cfg.limit_weight) * push
         # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
-        step = secondary + a.T @ _solve(a @ a.T + damp, e - a @ secondary)
+        step = secondary + a.T @ solve_linear(a @ a.T + damp, e - a @ secondary)
         biggest = float(np.abs(step).max())
         if biggest > cfg.max_step:
             step *= cfg.max_step / biggest
