@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from control import ArenaKinematics
-from control.arm import OperationalSpaceController
+from control.arm import NonFiniteControl, OperationalSpaceController
 from control.rotations import compute_angle, compute_exp
 from sim import Physics, paddle_site_name
 
@@ -91,16 +91,97 @@ def test_osc_saturates_without_nan_when_target_out_of_reach(setup):
     assert (q >= osc.kin.lower - 0.05).all() and (q <= osc.kin.upper + 0.05).all()
 
 
-def test_osc_stays_finite_when_arm_at_singular_pose(setup):
+def test_osc_escapes_singular_pose_without_whipping_when_target_above(setup):
+    """Arm 3 starts nearly stretched (elbow at its limit): ``J M^-1 J^T`` is nearly singular and
+    only the damping of Lambda bounds the torques. Measured with the default gains: 116-128 of
+    1500 steps saturated, peak joint speed 2.7x the speed limit, settled 4.4 cm from the target
+    (out of reach with that orientation); with 10x less damping 248 steps, 4.4x."""
     physics, osc = setup
     physics.reset()
     straight = np.zeros(7)
-    straight[3], straight[5] = -0.07, 0.0  # elbow and wrist (nearly) stretched
+    straight[3] = -0.07  # elbow at its limit, wrist straight: (nearly) stretched
     physics.set_arm_q(3, straight)
     targets = osc.build_targets()
-    targets.set(3, pos=targets.pos[3] + [0.0, 0.0, 0.3], rot=targets.rot[3])
-    peak = _run(physics, osc, targets, 300)
-    assert peak <= 1.0 + 1e-12
+    start = targets.pos[3].copy()
+    targets.set(3, pos=start + [0.0, 0.0, 0.3], rot=targets.rot[3])
+    saturated, top_speed = 0, 0.0
+    for _ in range(1500):
+        tau = osc.update_from_physics(physics, targets)  # Raises on a NaN or an infinity.
+        saturated += bool((np.abs(tau[3]) >= osc.kin.torque_limits - 1e-9).any())
+        physics.set_torques(tau)
+        physics.step(1)
+        dq = physics.data.qvel[physics.dof_idx[3]]
+        top_speed = max(top_speed, float(np.max(np.abs(dq) / osc.kin.speed_limits)))
+    mujoco.mj_forward(physics.model, physics.data)
+    assert saturated < 200
+    assert top_speed < 3.5
+    assert np.linalg.norm(_site(physics, 3)[0] - targets.pos[3]) < 0.05
+    assert np.abs(physics.data.qvel[physics.dof_idx[3]]).max() < 0.01  # settled
+    q = physics.data.qpos[physics.qpos_idx[3]]
+    assert (q >= osc.kin.lower - 0.05).all() and (q <= osc.kin.upper + 0.05).all()
+    for robot in range(3):
+        assert np.linalg.norm(_site(physics, robot)[0] - targets.pos[robot]) < 1e-6
+
+
+_NON_FINITE = pytest.mark.parametrize(
+    "value", [np.nan, np.inf, -np.inf], ids=["nan", "inf", "-inf"]
+)
+_INVALID_OK = pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+
+
+def _assert_no_torques(osc, call, match):
+    """`call` raises `NonFiniteControl` matching `match` (no torque at all is returned), the
+    reused output array then holds NaN, and the controller works again with finite input."""
+    previous = osc.update(np.tile(osc.kin.ready_q, (4, 1)), np.zeros((4, 7)), osc.build_targets())
+    with pytest.raises(NonFiniteControl, match=match):
+        call()
+    assert np.isnan(previous).all()
+    tau = osc.update(np.tile(osc.kin.ready_q, (4, 1)), np.zeros((4, 7)), osc.build_targets())
+    assert np.isfinite(tau).all() and (np.abs(tau) < 0.5 * osc.kin.torque_limits).all()
+
+
+@_INVALID_OK
+@_NON_FINITE
+@pytest.mark.parametrize("name", ["q", "dq"])
+def test_osc_raises_instead_of_torques_when_state_not_finite(setup, name, value):
+    _, osc = setup
+    targets = osc.build_targets()
+    state = {"q": np.tile(osc.kin.ready_q, (4, 1)), "dq": np.zeros((4, 7))}
+    state[name][2, 4] = value
+    _assert_no_torques(
+        osc, lambda: osc.update(state["q"], state["dq"], targets), rf"non-finite {name} of arm 2;"
+    )
+
+
+@_INVALID_OK
+@_NON_FINITE
+@pytest.mark.parametrize("name", ["pos", "rot", "vel", "acc", "posture"])
+def test_osc_raises_instead_of_torques_when_target_not_finite(setup, name, value):
+    """Written straight into the arrays, as trajectory playback does, past `PaddleTargets.set`."""
+    _, osc = setup
+    targets = osc.build_targets()
+    getattr(targets, name)[1].flat[2] = value
+    q, dq = np.tile(osc.kin.ready_q, (4, 1)), np.zeros((4, 7))
+    _assert_no_torques(
+        osc, lambda: osc.update(q, dq, targets), rf"non-finite targets\.{name} of arm 1;"
+    )
+
+
+@_INVALID_OK
+@pytest.mark.parametrize("field", ["qpos", "qvel"])
+def test_osc_raises_instead_of_torques_when_physics_state_not_finite(setup, field):
+    physics, osc = setup
+    physics.reset()
+    targets = osc.build_targets()
+    idx = (physics.qpos_idx if field == "qpos" else physics.dof_idx)[0][5]
+    getattr(physics.data, field)[idx] = np.nan
+    try:
+        name = "q" if field == "qpos" else "dq"
+        _assert_no_torques(
+            osc, lambda: osc.update_from_physics(physics, targets), rf"non-finite {name} of arm 0;"
+        )
+    finally:
+        physics.reset()
 
 
 def test_targets_reject_bad_input_when_nan_or_unknown_robot(setup):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control.arm import JointPD
+from control.arm import JointPD, NonFiniteControl
 from sim import Physics
 
 
@@ -70,6 +70,27 @@ def test_blown_up_state_is_reported_not_raised(physics):
     result = physics.step(10)
     assert result.diverged is not None
     assert result.substeps <= 10
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+@pytest.mark.parametrize(
+    ("where", "value", "name"),
+    [("qpos", np.nan, "q"), ("qvel", np.inf, "dq"), ("target", np.nan, "target"),
+     ("target", -np.inf, "target")],
+)  # fmt: skip
+def test_joint_pd_raises_instead_of_limit_torques_when_not_finite(physics, where, value, name):
+    pd = JointPD(physics)
+    physics.step(1, control=pd.compute)
+    previous, ctrl = pd.compute(), physics.data.ctrl.copy()  # `previous` is the reused buffer.
+    if where == "target":
+        pd.target[1, 3] = value
+    else:
+        index = physics.qpos_idx[1, 3] if where == "qpos" else physics.dof_idx[1, 3]
+        getattr(physics.data, where)[index] = value
+    with pytest.raises(NonFiniteControl, match=rf"joint PD: non-finite {name} of arm 1;"):
+        physics.step(1, control=pd.compute)
+    assert np.isnan(previous).all()
+    assert np.array_equal(physics.data.ctrl, ctrl)  # The arms' torques were not touched.
 
 
 def test_runaway_ball_is_reported_as_divergence(physics):

@@ -2,6 +2,7 @@
 
 from control.arm.joint_pd import JointPD as JointPD
 from control.arm.joint_plan import JointPlan as JointPlan
+from control.arm.osc import NonFiniteControl as NonFiniteControl
 from control.arm.osc import OperationalSpaceController as OperationalSpaceController
 from control.arm.osc import OscConfig as OscConfig
 from control.arm.paddle_targets import PaddleTargets as PaddleTargets

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from control.arm.osc import NonFiniteControl, compute_nonfinite_message, is_all_finite
 from sim import Physics
 
 
@@ -22,7 +23,8 @@ class JointPDConfig:
 class JointPD:
     """``tau = Kp (q* - q) - Kd qdot + bias`` for all four arms at once, saturated at the limits.
 
-    `bias` is MuJoCo's ``qfrc_bias`` (gravity, Coriolis), read from the physics each call.
+    `bias` is MuJoCo's ``qfrc_bias`` (gravity, Coriolis), read from the physics each call. A NaN
+    or an infinity is never saturated into a limit torque: `compute` raises `NonFiniteControl`.
     """
 
     def __init__(self, physics: Physics, cfg: JointPDConfig | None = None) -> None:
@@ -36,10 +38,21 @@ class JointPD:
         self._tau = np.zeros((4, 7))
 
     def compute(self) -> np.ndarray:
-        """Torques for the current state, shape (4, 7) [N m]."""
+        """Torques for the current state, shape (4, 7) [N m] (reused by the next call).
+
+        Raises:
+            NonFiniteControl: a NaN or an infinity in the state, `target` or the torques; the
+                reused output array then holds NaN.
+        """
         d = self._physics.data
         q = d.qpos[self._physics.qpos_idx]
         dq = d.qvel[self._physics.dof_idx]
-        tau = self._kp * (self.target - q) - self._kd * dq + d.qfrc_bias[self._physics.dof_idx]
+        bias = d.qfrc_bias[self._physics.dof_idx]
+        tau = self._kp * (self.target - q) - self._kd * dq + bias
+        # Checked before the clip, which would turn an infinity into a limit torque.
+        if not is_all_finite(tau.reshape(-1)):
+            quantities = {"q": q, "dq": dq, "target": self.target, "bias": bias, "torque": tau}
+            self._tau.fill(np.nan)  # A stale reference to the reused buffer is no torque either.
+            raise NonFiniteControl(compute_nonfinite_message("joint PD", quantities))
         np.clip(tau, -self._limit, self._limit, out=self._tau)
         return self._tau

@@ -15,24 +15,50 @@ desired face frame, both clipped (far targets saturate instead of blowing up). `
 pushes joints back from their limits and brakes joints faster than their speed limit. The result
 is clipped to the Panda's torque limits.
 
+Non-finite values are never saturated into torques: the clips propagate NaN (``np.minimum``,
+``np.maximum``, not ``np.fmin``/``np.fmax``), so a NaN or an infinity in the state, the targets or
+Pinocchio's terms reaches the unclipped torque, which is checked before the final clip; then
+`NonFiniteControl` is raised (naming the arms and the quantities) and no torque is returned.
+
 The hot path is a handful of Pinocchio calls over the 28-DoF four-arm model and ~30 numpy
 operations on (4, ., .) stacks with preallocated outputs.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from control.arm.paddle_targets import PaddleTargets
-from control.kinematics import NQ, ArenaKinematics
+from control.kinematics import NQ, ArenaKinematics, solve_linear
 from sim import NUM_ROBOTS, Physics
 
-try:  # The gufunc behind np.linalg.solve without its ~3 us of Python checks per call.
-    from numpy.linalg._umath_linalg import solve1 as _solve1
-except ImportError:  # pragma: no cover - numpy layout change
-    _solve1 = np.linalg.solve
+
+class NonFiniteControl(ValueError):
+    """A controller met a NaN or an infinity (state, targets or result): no torques returned."""
+
+
+def compute_nonfinite_message(controller: str, quantities: dict[str, np.ndarray]) -> str:
+    """Which arms hold non-finite values in which of `quantities` (arms along axis 0 of each)."""
+    bad = []
+    for name, values in quantities.items():
+        values = np.asarray(values)
+        arms = np.flatnonzero(~np.isfinite(values.reshape(values.shape[0], -1)).all(axis=1))
+        if arms.size:
+            plural = "s" if arms.size > 1 else ""
+            bad.append(f"{name} of arm{plural} {', '.join(map(str, arms))}")
+    return f"{controller}: non-finite {'; '.join(bad) or 'values'}; no torques returned"
+
+
+def is_all_finite(values: np.ndarray) -> bool:
+    """Whether every entry of the 1-D array `values` is finite.
+
+    One dot product: a NaN or an infinity makes ``values @ values`` non-finite; only then (or when
+    squares of huge finite values overflow it) are the entries checked one by one.
+    """
+    return math.isfinite(np.dot(values, values)) or bool(np.isfinite(values).all())
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -168,6 +194,7 @@ class OperationalSpaceController:
         self._tau0 = np.zeros((n, NQ))
         self._tau0_col = self._tau0[:, :, None]
         self._tau = np.zeros((n, NQ))
+        self._tau_flat = self._tau.reshape(-1)
 
     # --- setup -------------------------------------------------------------------------------
     def build_targets(self, q: np.ndarray | None = None) -> PaddleTargets:
@@ -195,7 +222,11 @@ class OperationalSpaceController:
 
     # --- control -----------------------------------------------------------------------------
     def update_from_physics(self, physics: Physics, targets: PaddleTargets) -> np.ndarray:
-        """`update` with the arms' state read from `physics` (gravity follows it too)."""
+        """`update` with the arms' state read from `physics` (gravity follows it too).
+
+        Raises:
+            NonFiniteControl: as `update`.
+        """
         if physics.gravity_on != self._gravity_on:
             self.update_gravity(physics.gravity_on)
         d = physics.data
@@ -208,6 +239,11 @@ class OperationalSpaceController:
 
         `q` and `dq` must hold finite values (the physics' state; the targets are checked when
         set). The returned array is reused by the next call.
+
+        Raises:
+            NonFiniteControl: a NaN or an infinity in `q`, `dq`, the targets or the resulting
+                torques (targets written directly bypass their own checks); the reused output
+                array then holds NaN.
         """
         self._q[:] = q
         self._dq[:] = dq
@@ -215,7 +251,8 @@ class OperationalSpaceController:
 
     def _update(self, targets: PaddleTargets) -> np.ndarray:
         kin, n = self.kin, NUM_ROBOTS
-        add, sub, mul, mm, lo, hi = np.add, np.subtract, np.multiply, np.matmul, np.fmax, np.fmin
+        add, sub, mul, mm = np.add, np.subtract, np.multiply, np.matmul
+        lo, hi = np.maximum, np.minimum  # NaN-propagating, unlike np.fmax and np.fmin
         q, state, s_tmp = self._q, self._state, self._s_tmp
         kin.update_dynamics(q, self._dq)
         jac, xt, linv = kin.jacobian, self._xt, self._linv
@@ -227,8 +264,8 @@ class OperationalSpaceController:
         np.take(kin.paddle_pose.reshape(n, 16), self._b_idx, axis=1, out=self._b)
         mm(targets.pose_rows, self._b, self._e)
         mm(self._e_flat, self._w, err)
-        hi(err, self._emax, err)
-        lo(err, self._emin, err)
+        hi(err, self._emax, out=err)
+        lo(err, self._emin, out=err)
         # Desired task acceleration a* = Kp e + Kd (v_d - J dq) + a_d - Jdot dq.
         acc, tmp6 = self._acc, self._tmp6
         mm(jac, self._dq_col, self._xdot)
@@ -245,18 +282,36 @@ class OperationalSpaceController:
         add(s_tmp[0], s_tmp[1], tau0)
         mm(xt, self._tau0_col, self._col6)
         sub(acc, self._col6_flat, acc)
-        _solve1(linv, acc, out=self._force)
+        solve_linear(linv, acc, out=self._force)
         mm(self._force_row, jac, self._row7)
         tau = self._tau
         add(self._row7_flat, tau0, tau)
         add(tau, kin.bias, tau)
         # Joint-limit push-back and over-speed brake (not projected: they protect the arm).
-        lo(state, self._s_lo, s_tmp)
-        hi(s_tmp, self._s_hi, s_tmp)
+        lo(state, self._s_lo, out=s_tmp)
+        hi(s_tmp, self._s_hi, out=s_tmp)
         sub(s_tmp, state, s_tmp)
         mul(s_tmp, self._s_guard_gain, s_tmp)
         add(tau, s_tmp[0], tau)
         add(tau, s_tmp[1], tau)
-        hi(tau, self._tau_max, tau)
-        lo(tau, self._tau_min, tau)
+        # Checked before the clip, which would turn an infinity into a limit torque.
+        if not is_all_finite(self._tau_flat):
+            message = compute_nonfinite_message(
+                "operational-space control", self._quantities(targets)
+            )
+            tau.fill(np.nan)  # A stale reference to the reused buffer is no torque either.
+            raise NonFiniteControl(message)
+        hi(tau, self._tau_max, out=tau)
+        lo(tau, self._tau_min, out=tau)
         return tau
+
+    def _quantities(self, targets: PaddleTargets) -> dict[str, np.ndarray]:
+        """The inputs, Pinocchio's terms and the unclipped torques by name (`NonFiniteControl`)."""
+        kin = self.kin
+        return {
+            "q": self._q, "dq": self._dq, "targets.pos": targets.pos, "targets.rot": targets.rot,
+            "targets.pose_rows": targets.pose_rows[:, :, 4:], "targets.vel": targets.vel,
+            "targets.acc": targets.acc, "targets.posture": targets.posture, "Minv": kin.minv,
+            "bias": kin.bias, "jacobian": kin.jacobian, "paddle_pose": kin.paddle_pose,
+            "bias_acc": kin.bias_acc, "torque": self._tau,
+        }  # fmt: skip
