@@ -42,8 +42,12 @@ def _simulate(physics: Physics, pos, vel, seconds: float = 1.0):
     return physics.ball_pos(), result.events
 
 
-@pytest.mark.parametrize(("gravity_on", "tolerance"), [(True, 0.01), (False, 0.001)])
+# Measured over ~900 seeded drops each (fresh arena per 6): at most 3.6e-13 m after one net bounce,
+# 5.9e-9 m after two (gravity on: the slow second bounce amplifies rounding); 6.2e-13 m without
+# gravity. The replay steps MuJoCo itself; only the closed-form flight between contacts rounds.
+@pytest.mark.parametrize(("gravity_on", "tolerance"), [(True, 1e-8), (False, 1e-11)])
 def test_prediction_with_net_bounce_matches_mujoco_at_1s(physics, replays, gravity_on, tolerance):
+    """Error at 1 s: under 1e-8 m (1e-5 mm) with gravity, 1e-11 m (1e-8 mm) without [m]."""
     physics.set_gravity(gravity_on)
     flight = build_flight_config(CFG, gravity_on=gravity_on)
     for pos, vel in _cases(gravity_on, 6, seed=1):
@@ -51,7 +55,9 @@ def test_prediction_with_net_bounce_matches_mujoco_at_1s(physics, replays, gravi
         path = compute_flight(pos, vel, cfg=flight, t0=t0, horizon=1.0, replay=replays[gravity_on])
         real, events = _simulate(physics, pos, vel)
         assert {e.kind for e in events} == {ContactKind.NET}
-        assert [c.kind for c in path.contacts][:1] == [ContactKind.NET]
+        begins = [e.time for e in events if e.begin]
+        assert [c.kind for c in path.contacts] == [ContactKind.NET] * len(begins)
+        assert [c.time for c in path.contacts] == pytest.approx(begins, abs=1e-9)
         assert np.linalg.norm(path.position(t0 + 1.0) - real) <= tolerance
 
 

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from control.ball.flight import build_flight_config, compute_flight
@@ -53,16 +55,42 @@ def test_straight_ball_through_the_centre_has_two_windows_around_the_inner_circl
     assert windows == [pytest.approx((1.25, 1.7)), pytest.approx((2.3, 2.75))]
 
 
-@settings(max_examples=60, deadline=None)
+FAR = HittingZone(center=(2.0, 0.0), r_min=0.3, r_max=0.75, z_min=0.2, z_max=0.9)
+"""A zone clear of the set: only the ground or the horizon ends a path through it."""
+
+
+def _on_boundary(zone: HittingZone, p, tol: float = 1e-6) -> bool:
+    rho = math.hypot(p[0] - zone.center[0], p[1] - zone.center[1])
+    gaps = (rho - zone.r_min, rho - zone.r_max, p[2] - zone.z_min, p[2] - zone.z_max)
+    return min(abs(x) for x in gaps) < tol
+
+
+@settings(max_examples=100, deadline=None)
 @given(
-    st.tuples(*[st.floats(-1.5, 1.5)] * 2, st.floats(0.3, 1.5)),
-    st.tuples(*[st.floats(-3, 3)] * 2, st.floats(-2, 4)),
-)
-def test_window_edges_lie_on_the_zone_boundary_and_inside_points_are_inside(pos, vel):
-    path = compute_flight(pos, vel, cfg=build_flight_config(CFG, horizon=1.0))
-    for lo, hi in compute_path_windows(path, ZONE):
+    st.floats(0.31, 0.74), st.floats(-math.pi, math.pi), st.floats(0.21, 0.89),
+    st.tuples(*[st.floats(-3, 3)] * 2, st.floats(-3, 1)), st.floats(0.05, 0.5), st.booleans(),
+)  # fmt: skip
+def test_window_edges_lie_on_the_zone_boundary_and_inside_points_are_inside(
+    rho, angle, z, vel, t_in, gravity_on
+):
+    """A ball made to pass through a point inside the zone at `t_in`: a window covers `t_in`, every
+    edge not at the path's ends lies on the zone's boundary, and points within are inside."""
+    cfg = G if gravity_on else NO_G
+    point = np.array([FAR.center[0] + rho * math.cos(angle), rho * math.sin(angle), z])
+    # Back along the grid parabola p(s) = p0 + (v0 + g dt/2) s + g s^2 / 2 to s = 0.
+    g, v_in = cfg.g_vec, np.array(vel)
+    v0 = v_in - g * t_in
+    p0 = point - (v0 + 0.5 * cfg.timestep * g) * t_in - 0.5 * g * t_in**2
+    path = compute_flight(p0, v0, cfg=cfg, horizon=1.0)
+    assume(path.ok and path.t_end > t_in)  # Not through the ground on the way.
+    windows = compute_path_windows(path, FAR)
+    assert any(lo - 1e-9 <= t_in <= hi + 1e-9 for lo, hi in windows), windows
+    for lo, hi in windows:
+        for t in (lo, hi):
+            if 1e-9 < t < path.t_end - 1e-9:
+                assert _on_boundary(FAR, path.position(t)), (t, path.position(t))
         for t in np.linspace(lo, hi, 7):
-            assert ZONE.contains(path.position(t), tol=1e-6)
+            assert FAR.contains(path.position(t), tol=1e-6)
 
 
 def test_earliest_eligible_robot_is_chosen_and_ineligible_ones_are_skipped():

@@ -233,17 +233,18 @@ def test_spike_target_is_inside_the_rim_and_reproducible_with_a_seed(mj_model):
 
 def test_pass_target_is_above_the_partner_zone_and_gives_the_partner_time_to_reach_it():
     partner, timing, slack = ZONES[3], ArmTiming(latency=0.1, speed=1.0), TargetConfig().pass_slack
+    preferred = 0.45
 
     def pass_to(paddle):
         return compute_pass_target(
-            partner=partner, flight=FLIGHT, rng=np.random.default_rng(0), flight_time=0.6,
+            partner=partner, flight=FLIGHT, rng=np.random.default_rng(0), flight_time=preferred,
             aim_noise=0.02, partner_paddle=paddle, timing=timing,
         )  # fmt: skip
 
     target, T = pass_to(None)
     assert partner.contains(target, tol=0.05)
-    assert T == 0.6  # No paddle given: the preferred flight time.
-    assert pass_to(target)[1] == 0.6  # A paddle already there: the preferred time too.
+    assert T == preferred  # No paddle given: the preferred flight time.
+    assert pass_to(target)[1] == preferred  # A paddle already there (0.2 s away): preferred too.
     far = target + np.array([0.0, 0.0, 1.5])  # 1.5 m above the target: 1.6 s to get there.
     target_far, T_far = pass_to(far)
     assert np.array_equal(target_far, target)
