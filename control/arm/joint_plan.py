@@ -94,11 +94,6 @@ class JointPlan:
         object.__setattr__(self, "_final", final)
         object.__setattr__(self, "_knot_list", knots.tolist())
 
-    @property
-    def q_final(self) -> np.ndarray:
-        """Joint positions held after `t_end`, shape (7,) [rad]."""
-        return self._final[0].copy()  # type: ignore[attr-defined]
-
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reference joint positions [rad], velocities [rad/s] and accelerations [rad/s^2] at `t`."""
         out = np.empty((3, NQ))

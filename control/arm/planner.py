@@ -33,7 +33,6 @@ from control.arm.joint_plan import (
     compute_ramp_pieces,
     compute_ramp_profile,
 )
-from control.arm.tracker import PaddleTracker  # noqa: F401 - part of this module's API.
 from control.kinematics import NQ, ArenaKinematics
 from sim.config import PaddleConfig
 from sim.constants import check_robot
