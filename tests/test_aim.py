@@ -12,7 +12,7 @@ from control.ball.aim import (
     compute_feed_target,
     compute_spike_target,
 )
-from control.ball.strike import compute_launch_velocity
+from control.ball.mirror import compute_launch_velocity
 from sim import ArenaConfig
 from sim.arena import NET_SURFACE
 

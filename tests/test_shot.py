@@ -18,16 +18,14 @@ from control.ball.aim import (
 from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import ImpactModel, identify_impact_model
 from control.ball.intercept import ArmTiming, build_hitting_zones
-from control.ball.net_replay import ContactReplay
-from control.ball.strike import (
-    NoStrike,
-    StrikeState,
+from control.ball.mirror import (
     compute_face_wxyz,
     compute_launch_velocity,
     compute_min_speed_time,
     compute_mirror_law,
-    compute_strike,
 )
+from control.ball.net_replay import ContactReplay
+from control.ball.strike import NoStrike, StrikeState, compute_strike
 from server.bench.strike import measure_strikes
 from sim import ArenaConfig
 from sim.arena import NET_SURFACE, paddle_geom_name

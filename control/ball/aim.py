@@ -18,7 +18,7 @@ import numpy as np
 from control.ball.flight import FlightConfig
 from control.ball.impact import ImpactModel
 from control.ball.intercept import ArmTiming, HittingZone
-from control.ball.strike import compute_launch_velocity
+from control.ball.mirror import compute_launch_velocity
 
 _REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
 """Sample times of a net rebound, every 10 ms for 1.5 s [s]."""

@@ -176,6 +176,10 @@ def compute_near_set(cfg: FlightConfig, pos: np.ndarray, margin: float | None = 
     return net | rim | legs | ground
 
 
+def _xyz(p) -> tuple[float, float, float]:
+    return float(p[0]), float(p[1]), float(p[2])
+
+
 def _arc(cfg: FlightConfig, t0: float, t1: float, pos, vel, angvel) -> Arc:
     return Arc(
         t0=t0,
@@ -283,11 +287,7 @@ def compute_flight(
                 max_steps=max(1, round((t_end - t_start) / dt)),
             )
             for c in result.contacts:
-                contacts.append(
-                    Contact(
-                        time=t_start + c.step * dt, kind=c.kind, pos=tuple(float(x) for x in c.pos)
-                    )
-                )
+                contacts.append(Contact(time=t_start + c.step * dt, kind=c.kind, pos=_xyz(c.pos)))
             t_next = t_start + result.steps * dt
             if any(c.kind is ContactKind.GROUND for c in result.contacts):
                 arcs.append(_arc(cfg, t_start, t_next, p_start, v_start, angvel))
@@ -308,7 +308,7 @@ def compute_flight(
             kind = (
                 ContactKind.GROUND if p[2] < cfg.ball_radius + cfg.near_margin else ContactKind.RIM
             )
-            contacts.append(Contact(time=t_stop, kind=kind, pos=tuple(float(x) for x in p)))
+            contacts.append(Contact(time=t_stop, kind=kind, pos=_xyz(p)))
             end = kind.name.lower()
             break
         t_touch, p_exit, v_exit, t_exit = bounce
@@ -317,7 +317,7 @@ def compute_flight(
             Contact(
                 time=t_touch,
                 kind=ContactKind.NET,
-                pos=tuple(float(x) for x in arc.position(t_touch)),
+                pos=_xyz(arc.position(t_touch)),
             )
         )
         t, pos, vel = t_exit, p_exit, v_exit
