@@ -38,6 +38,8 @@ class FlightConfig:
     """Height of the net surface (and of the rim's centre line) [m]."""
     rim_radius: float
     """Radius of the rim tube [m]."""
+    leg_splay: float
+    """A leg's foot is this many times farther from the net's axis than its top [1]."""
     near_margin: float = 0.01
     """Extra distance at which the ball counts as near the set, to catch every contact [m]."""
     horizon: float = 1.5
@@ -63,6 +65,7 @@ def build_flight_config(cfg: ArenaConfig, *, gravity_on: bool = True, **override
         net_radius=cfg.net.radius,
         net_height=cfg.net.height,
         rim_radius=cfg.net.rim_radius,
+        leg_splay=cfg.net.leg_splay,
     )
     values.update(overrides)
     return FlightConfig(**values)
@@ -171,7 +174,11 @@ def compute_near_set(cfg: FlightConfig, pos: np.ndarray, margin: float | None = 
     dz = pos[..., 2] - cfg.net_height
     net = (rho < cfg.surface_radius + r + m) & (dz < r + m) & (dz > -0.05 - r)
     rim = np.hypot(rho - cfg.net_radius, dz) < cfg.rim_radius + r + m
-    legs = (rho > cfg.net_radius - r - m) & (rho < 1.1 * cfg.net_radius + r + m) & (dz < r + m)
+    legs = (
+        (rho > cfg.net_radius - r - m)
+        & (rho < cfg.leg_splay * cfg.net_radius + r + m)
+        & (dz < r + m)
+    )
     ground = pos[..., 2] < r + m
     return net | rim | legs | ground
 
