@@ -20,6 +20,14 @@ def kin(physics: Physics) -> ArenaKinematics:
     return ArenaKinematics(physics.model, physics.cfg)
 
 
+# Largest Pinocchio-MuJoCo differences measured over 2,500 random states per arm (joints uniform
+# within their limits, speeds uniform within the speed limits), and the tolerances used here (about
+# 10x): paddle position 1.1e-15 m, rotation matrix entries 1.7e-15, quaternion 1.1e-15, Jacobian
+# 2.6e-15 (linear 1.4e-15 m/rad, angular 2.6e-15), mass matrix 8.0e-15 kg m^2 (relative 3.6e-15),
+# bias torques 8.5e-14 N m (relative 9.4e-15).
+_POS_TOL, _ROT_TOL, _JAC_TOL, _MASS_TOL, _BIAS_TOL = 1e-14, 2e-14, 3e-14, 1e-13, 1e-12
+
+
 def _mj_state(physics: Physics, robot: int, q, dq) -> None:
     d = physics.data
     d.qpos[physics.qpos_idx[robot]] = q
@@ -27,55 +35,93 @@ def _mj_state(physics: Physics, robot: int, q, dq) -> None:
     mujoco.mj_forward(physics.model, d)
 
 
-def test_paddle_pose_matches_mujoco_when_joints_random(physics, kin):
-    rng = np.random.default_rng(1)
+def _random_states(kin: ArenaKinematics, seed: int, count: int = 25):
+    """`count` random (robot, q, dq) per arm: joints within limits, speeds within speed limits."""
+    rng = np.random.default_rng(seed)
     for robot in range(4):
+        for _ in range(count):
+            yield robot, rng.uniform(kin.lower, kin.upper), rng.uniform(-1, 1, 7) * kin.speed_limits
+
+
+def test_paddle_pose_matches_mujoco_when_joints_random(physics, kin):
+    for robot, q, _ in _random_states(kin, seed=1):
         site = physics.model.site(paddle_site_name(robot)).id
-        for _ in range(10):
-            q = rng.uniform(kin.lower, kin.upper)
-            _mj_state(physics, robot, q, np.zeros(7))
-            pos, rot = kin.compute_paddle_transform(robot, q)
-            mj_rot = physics.data.site_xmat[site].reshape(3, 3)
-            assert np.linalg.norm(pos - physics.data.site_xpos[site]) < 1e-6
-            angle = np.arccos(np.clip((np.trace(rot.T @ mj_rot) - 1) / 2, -1, 1))
-            assert angle < 1e-6
-            _, wxyz = kin.compute_paddle_pose(robot, q)
-            quat = np.empty(4)
-            mujoco.mju_mat2Quat(quat, mj_rot.reshape(-1))
-            assert min(np.abs(wxyz - quat).max(), np.abs(wxyz + quat).max()) < 1e-6
+        _mj_state(physics, robot, q, np.zeros(7))
+        pos, rot = kin.compute_paddle_transform(robot, q)
+        mj_rot = physics.data.site_xmat[site].reshape(3, 3)
+        np.testing.assert_allclose(pos, physics.data.site_xpos[site], rtol=0, atol=_POS_TOL)
+        np.testing.assert_allclose(rot, mj_rot, rtol=0, atol=_ROT_TOL)
+        _, wxyz = kin.compute_paddle_pose(robot, q)
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, mj_rot.reshape(-1))
+        assert min(np.abs(wxyz - quat).max(), np.abs(wxyz + quat).max()) < _ROT_TOL
+
+
+def test_paddle_jacobian_matches_mujoco_when_joints_random(physics, kin):
+    jacp, jacr = np.zeros((3, physics.model.nv)), np.zeros((3, physics.model.nv))
+    for robot, q, _ in _random_states(kin, seed=5):
+        _mj_state(physics, robot, q, np.zeros(7))
+        mujoco.mj_jacSite(
+            physics.model, physics.data, jacp, jacr, physics.model.site(paddle_site_name(robot)).id
+        )
+        dofs = physics.dof_idx[robot]
+        np.testing.assert_allclose(
+            kin.compute_paddle_jacobian(robot, q),
+            np.vstack([jacp[:, dofs], jacr[:, dofs]]),
+            rtol=0,
+            atol=_JAC_TOL,
+        )
+
+
+def _vee(r: np.ndarray) -> np.ndarray:
+    return 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
 
 
 def test_paddle_jacobian_matches_finite_differences_when_joints_random(kin):
+    """Central differences: the truncation error (~eps^2) and the round-off (~1e-16 / eps) stay
+    below 1e-10 (measured 8e-11 over 700 columns)."""
     rng = np.random.default_rng(2)
-    eps = 1e-6
+    eps = 1e-5
     for robot in range(4):
         q = rng.uniform(kin.lower + 0.1, kin.upper - 0.1)
         jac = kin.compute_paddle_jacobian(robot, q)
-        pos0, rot0 = kin.compute_paddle_transform(robot, q)
         for j in range(7):
             dq = np.zeros(7)
             dq[j] = eps
             pos1, rot1 = kin.compute_paddle_transform(robot, q + dq)
-            dr = rot1 @ rot0.T
-            omega = 0.5 * np.array([dr[2, 1] - dr[1, 2], dr[0, 2] - dr[2, 0], dr[1, 0] - dr[0, 1]])
-            np.testing.assert_allclose((pos1 - pos0) / eps, jac[:3, j], atol=1e-5)
-            np.testing.assert_allclose(omega / eps, jac[3:, j], atol=1e-5)
+            pos0, rot0 = kin.compute_paddle_transform(robot, q - dq)
+            np.testing.assert_allclose((pos1 - pos0) / (2 * eps), jac[:3, j], rtol=0, atol=1e-9)
+            omega = _vee(rot1 @ rot0.T) / (2 * eps)
+            np.testing.assert_allclose(omega, jac[3:, j], rtol=0, atol=1e-9)
+
+
+def test_paddle_bias_acc_matches_finite_differences_when_state_random(kin):
+    """``Jdot qdot`` equals ``d/dt (J(q + t qdot) qdot)`` at ``t = 0`` (central differences;
+    measured relative error 4e-10)."""
+    h = 1e-6
+    for robot, q, dq in _random_states(kin, seed=6, count=5):
+        jac_plus = kin.compute_paddle_jacobian(robot, q + h * dq)
+        jac_minus = kin.compute_paddle_jacobian(robot, q - h * dq)
+        expected = (jac_plus - jac_minus) @ dq / (2 * h)
+        scale = max(1.0, float(np.abs(expected).max()))
+        np.testing.assert_allclose(
+            kin.compute_paddle_bias_acc(robot, q, dq), expected, rtol=0, atol=5e-9 * scale
+        )
 
 
 def test_mass_matrix_and_bias_match_mujoco_when_state_random(physics, kin):
-    rng = np.random.default_rng(3)
     m, d = physics.model, physics.data
     full = np.zeros((m.nv, m.nv))
-    for robot in range(4):
-        q = rng.uniform(kin.lower, kin.upper)
-        dq = rng.uniform(-2.0, 2.0, 7)
+    for robot, q, dq in _random_states(kin, seed=3):
         _mj_state(physics, robot, q, dq)
         mujoco.mj_fullM(m, d, full)
         dofs = physics.dof_idx[robot]
         np.testing.assert_allclose(
-            kin.compute_mass_matrix(robot, q), full[np.ix_(dofs, dofs)], atol=1e-9
+            kin.compute_mass_matrix(robot, q), full[np.ix_(dofs, dofs)], rtol=0, atol=_MASS_TOL
         )
-        np.testing.assert_allclose(kin.compute_bias(robot, q, dq), d.qfrc_bias[dofs], atol=1e-9)
+        np.testing.assert_allclose(
+            kin.compute_bias(robot, q, dq), d.qfrc_bias[dofs], rtol=0, atol=_BIAS_TOL
+        )
 
 
 def test_bias_follows_gravity_when_gravity_switched_off(physics, kin):
@@ -88,26 +134,39 @@ def test_bias_follows_gravity_when_gravity_switched_off(physics, kin):
         kin.update_gravity(True)
 
 
-def test_update_dynamics_matches_single_arm_calls_when_all_arms_move(kin):
+def test_update_dynamics_matches_single_arm_calls_when_all_arms_move(physics, kin):
+    """The 28-DoF model gives the single-arm results: pose, bias and ``Jdot qdot`` bit for bit,
+    Jacobian to 6e-16, ``Minv M - I`` to 6e-14 (measured over 1,200 arm states); and the
+    four arms' terms match MuJoCo's."""
     rng = np.random.default_rng(4)
     q = rng.uniform(kin.lower, kin.upper, size=(4, 7))
-    dq = rng.uniform(-1.5, 1.5, size=(4, 7))
+    dq = rng.uniform(-1, 1, size=(4, 7)) * kin.speed_limits
     kin.update_dynamics(q.copy(), dq.copy())
     for robot in range(4):
         pos, rot = kin.compute_paddle_transform(robot, q[robot])
-        np.testing.assert_allclose(kin.paddle_pos[robot], pos, atol=1e-12)
-        np.testing.assert_allclose(kin.paddle_rot[robot], rot, atol=1e-12)
+        np.testing.assert_allclose(kin.paddle_pos[robot], pos, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(kin.paddle_rot[robot], rot, rtol=0, atol=1e-15)
         np.testing.assert_allclose(
-            kin.jacobian[robot], kin.compute_paddle_jacobian(robot, q[robot]), atol=1e-12
+            kin.jacobian[robot], kin.compute_paddle_jacobian(robot, q[robot]), rtol=0, atol=1e-14
         )
         mass = kin.compute_mass_matrix(robot, q[robot])
-        np.testing.assert_allclose(kin.minv[robot] @ mass, np.eye(7), atol=1e-8)
+        np.testing.assert_allclose(kin.minv[robot] @ mass, np.eye(7), rtol=0, atol=5e-13)
         np.testing.assert_allclose(
-            kin.bias[robot], kin.compute_bias(robot, q[robot], dq[robot]), atol=1e-9
+            kin.bias[robot], kin.compute_bias(robot, q[robot], dq[robot]), rtol=0, atol=1e-14
         )
         np.testing.assert_allclose(
-            kin.bias_acc[robot], kin.compute_paddle_bias_acc(robot, q[robot], dq[robot]), atol=1e-9
+            kin.bias_acc[robot],
+            kin.compute_paddle_bias_acc(robot, q[robot], dq[robot]),
+            rtol=0,
+            atol=1e-14,
         )
+    d = physics.data
+    d.qpos[physics.qpos_idx], d.qvel[physics.dof_idx] = q, dq
+    mujoco.mj_forward(physics.model, d)
+    np.testing.assert_allclose(kin.bias, d.qfrc_bias[physics.dof_idx], rtol=0, atol=_BIAS_TOL)
+    for robot in range(4):
+        site = physics.model.site(paddle_site_name(robot)).id
+        np.testing.assert_allclose(kin.paddle_pos[robot], d.site_xpos[site], rtol=0, atol=_POS_TOL)
 
 
 def test_kinematics_rejects_bad_input_when_nan_or_unknown_robot(kin):
