@@ -26,7 +26,16 @@ def test_net_rebounds_a_ball_dropped_from_5_feet_about_20_inches(physics):
     assert restitution == pytest.approx(0.62, abs=0.03)
 
 
-def test_paddle_restitution_matches_its_config_field(physics):
+_PADDLE_ON_ARM_RESTITUTION = 0.7727
+"""Restitution measured by a 0.5 m drop onto robot 0's paddle held up by joint PD, for the
+default `PaddleConfig.restitution` of 0.8 (the contact model alone gives 0.799): the arm gives
+way a little under the impact. ``spikeball bench bounce`` prints the same figure. Measured
+sensitivities: config 0.79 / 0.81 -> 0.764 / 0.785, paddle stiffness halved -> 0.763, joint PD
+gains halved / doubled -> 0.770 / 0.779."""
+
+
+def test_paddle_held_by_its_arm_rebounds_at_the_measured_restitution(physics):
+    assert physics.cfg.paddle.restitution == 0.8  # The configuration the measurement is for.
     physics.set_arm_q(0, PADDLE_UP_Q)
     pd = JointPD(physics)
     pd.target[0] = PADDLE_UP_Q
@@ -40,7 +49,8 @@ def test_paddle_restitution_matches_its_config_field(physics):
     )
     face_now = physics.data.site(paddle_site_name(0)).xpos[2]
     restitution = math.sqrt((peak - radius - face_now) / drop)
-    assert restitution == pytest.approx(physics.cfg.paddle.restitution, abs=0.05)
+    # +-0.002 is +-2.6 mm of the 0.30 m rebound; each change listed above leaves this band.
+    assert restitution == pytest.approx(_PADDLE_ON_ARM_RESTITUTION, abs=0.002)
 
 
 def test_paddle_restitution_follows_a_changed_config():
