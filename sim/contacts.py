@@ -17,7 +17,8 @@ class ContactEvent:
     """The ball starting or ending contact with something, at one substep."""
 
     time: float
-    """Simulation time of the substep [s]."""
+    """Simulation time of the state in which the contact was found (before the substep's
+    integration: the time of `pos`) [s]."""
     kind: ContactKind
     """What the ball touched."""
     robot: int | None
@@ -71,8 +72,12 @@ class ContactTracker:
         self.active: frozenset[tuple[int, int]] = frozenset()
         """The (kind, robot) pairs in contact with the ball at the last substep."""
 
-    def update(self, data: mujoco.MjData, out: list[ContactEvent]) -> None:
-        """Append to `out` the events of the substep just stepped in `data`."""
+    def update(self, data: mujoco.MjData, out: list[ContactEvent], time: float) -> None:
+        """Append to `out` the events of the substep just stepped in `data`.
+
+        MuJoCo finds contacts (and body poses) in ``mj_step1`` for the state before integration:
+        `time` [s] is that state's time, which the events carry with the ball centre then.
+        """
         if data.ncon == 0 and not self.active:
             return
         now = set()
@@ -85,7 +90,7 @@ class ContactTracker:
         if now == self.active:
             return
         pos = tuple(float(x) for x in data.xpos[self._ball_body])
-        time = float(data.time)
+        time = float(time)
         for key in sorted(now - self.active):
             out.append(_event(time, key, True, pos))
         for key in sorted(self.active - now):

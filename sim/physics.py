@@ -209,13 +209,14 @@ class Physics:
         update = self._tracker.update
         act_idx = self.act_idx
         for k in range(n):
+            t = d.time  # Contacts and poses after the step are those of the state at `t`.
             if control is None:
                 mujoco.mj_step(m, d)
             else:
                 mujoco.mj_step1(m, d)
                 d.ctrl[act_idx] = control()
                 mujoco.mj_step2(m, d)
-            update(d, events)
+            update(d, events, t)
             if [warnings[w].number for w in _BAD_WARNINGS] != before:
                 return StepResult(
                     events=tuple(events),

@@ -72,6 +72,19 @@ def test_event_time_and_position_are_those_of_the_touching_substep(physics):
     assert first.pos[2] == pytest.approx(0.203 + 0.0485, abs=0.002)
 
 
+def test_event_carries_the_time_of_the_state_whose_ball_position_it_reports(physics):
+    """Contacts are found before integration: the event's time and position are one state's."""
+    physics.set_gravity(False)
+    physics.set_ball((0.0, 0.0, 0.203 + 0.0485 + 0.0203), vel=(0, 0, -1.0))
+    seen = []
+    for _ in range(100):
+        before = (physics.time, tuple(float(x) for x in physics.ball_pos()))
+        for event in physics.step(1).events:
+            seen.append(event)
+            assert (event.time, event.pos) == before
+    assert seen and seen[0].begin
+
+
 def test_every_geom_except_the_ball_is_classified(physics):
     kinds, robots = build_geom_table(physics.model)
     assert (kinds == 0).sum() == 1
