@@ -137,6 +137,28 @@ class Strategy:
         """Everybody back to the ready pose."""
         self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time)
 
+    def replan(
+        self, obs: Observation, referee: RefereeState, rng: np.random.Generator
+    ) -> list[AttemptEvent]:
+        """The ball's flight changed (gravity switched): plan the expected strike again.
+
+        The striker still to play the ball predicts its flight afresh under the new gravity and
+        plans its touch again (same intent and rest of the possession's plan); no strike ahead,
+        nothing to do.
+        """
+        state = self.state
+        if (
+            referee.phase not in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT, Phase.RALLY)
+            or state.striker is None
+            or state.strike_intent is None
+            or state.t_hit is None
+            or state.t_hit <= obs.time
+        ):
+            return []
+        feed = referee.receiver if state.strike_intent is _SERVE else None
+        return self._plan_touch(obs, [state.striker], state.strike_intent, state.intents, rng,
+                                feed=feed)  # fmt: skip
+
     def update(
         self,
         obs: Observation,

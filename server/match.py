@@ -18,6 +18,7 @@ from control.driver import ArmDriver
 from control.strategy import Strategy, StrategyConfig
 from server.attempts import AttemptLog, OpenAttempt
 from server.frames import StateFrame, build_state_frame, compute_body_names
+from server.timeline import Timeline
 from sim import ArenaConfig, Physics
 from sim.config import check_count
 from sim.events import AttemptEvent, Event, ParamChangeEvent, RallyVoidedEvent
@@ -136,8 +137,8 @@ class Match:
         self._serve_state: PhysicsSnapshot | None = None
         net = self.cfg.arena.net
         self.attempts = AttemptLog(rim_inner=net.radius - net.rim_radius)
-        self._commands: list[tuple[str, Any]] = []
-        """Parameter changes waiting for the next tick."""
+        self.timeline = Timeline()
+        """Parameter changes: pending, and applied at their ticks (replayed by a seek)."""
         self._publish = publish
         self.physics.set_gravity(self.params.gravity)
         self.strategy.update_params(self.params)
@@ -147,7 +148,7 @@ class Match:
     def set_param(self, name: str, value) -> None:
         """Validate now (raises ``ValueError``, nothing changes) and apply at the next tick."""
         compute_param_change(self.params, name, value)
-        self._commands.append((name, value))
+        self.timeline.submit(name, value)
 
     @property
     def finished(self) -> bool:
@@ -221,7 +222,7 @@ class Match:
         return (0.0, 0.0, arena.net.height + arena.ball.radius + 0.002)
 
     def _drain_commands(self, out: list[Event]) -> None:
-        for name, value in self._commands:
+        for name, value in self.timeline.take(self.tick_count):
             try:
                 new = compute_param_change(self.params, name, value)
             except ValueError as exc:  # Validated on submit; a race leaves it rejected here.
@@ -238,7 +239,9 @@ class Match:
             self.strategy.update_params(self.params)
             out.append(ParamChangeEvent(time=self.physics.time, name=name, old=old,
                                         new=getattr(new, name)))  # fmt: skip
-        self._commands.clear()
+            if name == "gravity" and old != new.gravity:  # The flight changed: re-plan now.
+                self._decide(out, self.strategy.replan, self.physics.observe(), self.referee,
+                             self.rng)  # fmt: skip
 
     def _toss(self, now: float, out: list[Event]) -> None:
         self._serve_state = self.physics.snapshot()
@@ -322,7 +325,7 @@ class Match:
         self._serve_state = snap.serve_state
         self.attempts.open = snap.attempts
         del self.events[snap.n_events :]
-        self._commands.clear()
+        self.timeline.applied = [c for c in self.timeline.applied if c.tick < snap.tick]
 
     def seek(self, time: float) -> None:
         """Go to sim `time` [s] within the history (paused or running, play continues from there).
@@ -336,6 +339,7 @@ class Match:
                 f"`time` {time!r} is outside the recorded history [{lo:.3f}, {self.physics.time:.3f}] s"
             )
         frame = self.history.find(time)
+        self.timeline.begin_replay(frame.tick)
         self.restore(frame.payload)
         self.history.truncate_after(frame.tick)
         publish, self._publish = self._publish, None
@@ -344,3 +348,4 @@ class Match:
                 self.tick()
         finally:
             self._publish = publish
+            self.timeline.end_replay()

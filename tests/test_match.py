@@ -1,4 +1,4 @@
-"""The match loop: determinism, rewind-replay exactness, live parameters, surviving blow-ups."""
+"""The match loop: determinism, live parameters, surviving blow-ups (rewind: test_rewind.py)."""
 
 from __future__ import annotations
 
@@ -24,9 +24,9 @@ def _state(match: Match) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def played() -> Match:
-    """A match played for 40 s of sim time (shared: tests must not advance it)."""
+    """A match played for 15 s of sim time (shared: tests must not advance it)."""
     match = Match(MatchConfig(seed=3))
-    _run(match, 40.0)
+    _run(match, 15.0)
     return match
 
 
@@ -42,30 +42,15 @@ def test_match_plays_points_with_serves_touches_and_attempts(played):
 
 def test_same_seed_gives_the_same_events_and_state(played):
     again = Match(MatchConfig(seed=3))
-    _run(again, 40.0)
+    _run(again, 15.0)
     assert again.events == played.events
     assert np.array_equal(_state(again), _state(played))
 
 
 def test_other_seed_gives_another_game(played):
     other = Match(MatchConfig(seed=4))
-    _run(other, 40.0)
-    assert other.events != played.events
-
-
-@pytest.mark.slow
-def test_rewind_30_s_and_replay_reproduces_the_timeline_bit_for_bit():
-    match = Match(MatchConfig(seed=5))
-    _run(match, 40.0)
-    events, state, end = list(match.events), _state(match), match.time
-    match.seek(end - 30.0)
-    assert match.time == pytest.approx(end - 30.0, abs=0.002)
-    assert len(match.events) < len(events)
-    assert match.events == events[: len(match.events)]
-    _run(match, end - match.time)
-    assert match.time == end
-    assert match.events == events
-    assert np.array_equal(_state(match), state)
+    _run(other, 3.0)
+    assert other.events != played.events[: len(other.events)]
 
 
 def test_seek_outside_the_history_is_rejected_and_nothing_changes(played):

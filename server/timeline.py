@@ -1,0 +1,74 @@
+"""The commands of a match's timeline: submitted, applied at a tick, and replayed after a seek.
+
+A seek restores the keyframe before the target and re-simulates to it; the commands applied in
+that stretch are part of the timeline and are applied again at the same ticks, so the match is
+exactly as it was then. Commands submitted but not applied yet wait through a seek and are applied
+at the first tick after it. Commands after the seek target belong to the future that the seek
+discards.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True, kw_only=True)
+class Command:
+    """A parameter change applied at the start of a tick."""
+
+    tick: int
+    """Tick at whose start it was applied."""
+    name: str
+    """Parameter name."""
+    value: Any
+    """New value (validated)."""
+
+
+class Timeline:
+    """Pending and applied commands; `take` yields what a tick applies."""
+
+    def __init__(self) -> None:
+        self.pending: list[tuple[str, Any]] = []
+        """Submitted, not applied yet (applied at the next tick that is not a replay)."""
+        self.applied: list[Command] = []
+        """Every command applied, in order."""
+        self._replay: deque[Command] = deque()
+        self._in_replay = False
+
+    @property
+    def replaying(self) -> bool:
+        """A seek is re-simulating toward its target."""
+        return self._in_replay
+
+    def submit(self, name: str, value: Any) -> None:
+        """Queue a (validated) change for the next tick."""
+        self.pending.append((name, value))
+
+    def take(self, tick: int) -> list[tuple[str, Any]]:
+        """The changes to apply at the start of `tick`; they are recorded as applied there.
+
+        During a replay, the recorded commands of `tick`; otherwise every pending one.
+        """
+        if self._in_replay:
+            out = []
+            while self._replay and self._replay[0].tick == tick:
+                out.append(self._replay.popleft())
+            self.applied.extend(out)
+            return [(c.name, c.value) for c in out]
+        taken, self.pending = self.pending, []
+        self.applied.extend(Command(tick=tick, name=n, value=v) for n, v in taken)
+        return taken
+
+    def begin_replay(self, from_tick: int) -> None:
+        """Re-simulation restarts at `from_tick`: its commands from then on will be applied again."""
+        keep = [c for c in self.applied if c.tick < from_tick]
+        self._replay = deque(c for c in self.applied if c.tick >= from_tick)
+        self.applied = keep
+        self._in_replay = True
+
+    def end_replay(self) -> None:
+        """The seek reached its target: commands not replayed are the discarded future."""
+        self._replay.clear()
+        self._in_replay = False
