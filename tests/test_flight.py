@@ -55,9 +55,13 @@ def test_prediction_with_net_bounce_matches_mujoco_at_1s(physics, replays, gravi
         path = compute_flight(pos, vel, cfg=flight, t0=t0, horizon=1.0, replay=replays[gravity_on])
         real, events = _simulate(physics, pos, vel)
         assert {e.kind for e in events} == {ContactKind.NET}
-        begins = [e.time for e in events if e.begin]
+        begins = [e for e in events if e.begin]
         assert [c.kind for c in path.contacts] == [ContactKind.NET] * len(begins)
-        assert [c.time for c in path.contacts] == pytest.approx(begins, abs=1e-9)
+        # Each contact where MuJoCo found it; the first one when (its free flight leads there).
+        for c, e in zip(path.contacts, begins, strict=True):
+            assert np.linalg.norm(np.subtract(c.pos, e.pos)) <= tolerance
+        first = path.contacts[0]
+        assert np.linalg.norm(path.arcs[0].position(first.time) - first.pos) < 1e-9
         assert np.linalg.norm(path.position(t0 + 1.0) - real) <= tolerance
 
 

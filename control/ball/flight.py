@@ -111,7 +111,7 @@ class Contact:
     """A predicted contact of the ball with the set or the ground."""
 
     time: float
-    """Time of the first step in contact [s]."""
+    """Time of the first state in contact, on the physics grid (continuous for the net model) [s]."""
     kind: ContactKind
     """``NET``, ``RIM`` (the rim or a leg: the set's frame) or ``GROUND``."""
     pos: tuple[float, float, float]

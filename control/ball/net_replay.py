@@ -25,11 +25,12 @@ class ReplayContact:
     """A contact begun during a replay."""
 
     step: int
-    """Step at whose end the contact was first seen (1 for the first step)."""
+    """Steps from the replay's start to the first state in contact (MuJoCo finds the contacts of
+    a step's starting state)."""
     kind: ContactKind
     """What the ball touched: ``NET``, ``RIM`` (the rim or a leg: the set's frame) or ``GROUND``."""
     pos: np.ndarray
-    """Ball centre then, shape (3,) [m]."""
+    """Ball centre in that state, shape (3,) [m]."""
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -112,6 +113,7 @@ class ContactReplay:
         active: set[str] = set()
         steps = 0
         while steps < max_steps:
+            before = d.qpos[:3].copy()  # The state whose contacts the step finds.
             mujoco.mj_step(self.model, d)
             steps += 1
             now = set()
@@ -119,9 +121,7 @@ class ContactReplay:
                 other = g2 if g1 == self._ball_geom else g1
                 now.add(self._parts[other])
             for part in sorted(now - active):
-                contacts.append(
-                    ReplayContact(step=steps, kind=_PART_KIND[part], pos=d.qpos[:3].copy())
-                )
+                contacts.append(ReplayContact(step=steps - 1, kind=_PART_KIND[part], pos=before))
             active = now
             if "ground" in now or (not now and until(d.qpos[:3])):
                 break
