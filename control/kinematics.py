@@ -15,6 +15,8 @@ and dynamics equal MuJoCo's. Two kinds of model are built:
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -42,6 +44,7 @@ def _solve_checked(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) 
 # solve_linear(a, b, out=None): x with ``a x = b`` for stacks of square matrices a (..., m, m) and
 # vectors b (..., m). The gufunc behind np.linalg.solve, without its ~3 us of Python checks per
 # call; a singular `a` gives NaN (and a RuntimeWarning) instead of LinAlgError.
+solve_linear: Callable[..., np.ndarray]
 try:
     from numpy.linalg._umath_linalg import solve1 as solve_linear
 except ImportError:  # pragma: no cover - numpy layout change

@@ -147,7 +147,9 @@ def run_bench_control(cmd: BenchControl) -> int:
         if i != r
     ]
 
-    plan_times, errors, reasons = [], [], {}
+    plan_times: list[float] = []
+    errors: list[tuple[float, float, float, float]] = []  # position, angle, spin, speed errors
+    reasons: dict[str, int] = {}
     track_costs, osc_costs, both_costs = [], [], []
     vel6 = np.zeros(6)
     n_feasible = 0
