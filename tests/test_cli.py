@@ -121,19 +121,36 @@ def test_bench_physics_ends_with_one_json_line():
     assert summary["bench"] == "physics" and summary["steps_per_s_pd"] > 0
 
 
-def test_run_plays_a_short_game_writes_events_and_ends_with_a_summary(tmp_path):
+def test_run_plays_a_short_game_and_its_summary_is_what_its_event_file_says(tmp_path):
     events = tmp_path / "events.jsonl"
     out = _spikeball(
-        "run", "--seed", "2", "--points-to-win", "1", "--events", str(events), timeout=300
+        "run", "--seed", "2", "--points-to-win", "2", "--events", str(events), timeout=300
     )
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout.strip().splitlines()[-1])
-    assert summary["games_finished"] == 1 and summary["points"] >= 1
-    assert set(summary) >= {"scores", "rallies", "touches", "mean_touches_per_point", "hit_success_rate",
-                            "voided_rallies", "sim_seconds", "wall_seconds", "realtime_factor"}  # fmt: skip
     lines = [json.loads(line) for line in events.read_text().splitlines()]
     assert lines[0]["type"] == "serve" and lines[-1]["type"] == "game_over"
-    assert "point" in out.stderr  # Progress: one line per point.
+    kinds = [e["type"] for e in lines]
+    points = [e for e in lines if e["type"] == "point"]
+    results = [e for e in lines if e["type"] == "attempt_result"]
+    assert summary["games_finished"] == 1
+    assert summary["scores"] == [lines[-1]["score"]] == [points[-1]["score"]]
+    assert max(lines[-1]["score"]) >= 2 and abs(lines[-1]["score"][0] - lines[-1]["score"][1]) >= 2
+    assert summary["points"] == len(points) == sum(lines[-1]["score"])
+    assert summary["touches"] == kinds.count("touch")
+    assert summary["rallies"] == sum(1 for e in lines if e["type"] == "serve" and e["attempt"] == 1)
+    assert summary["attempts"] == len(results) == kinds.count("attempt")
+    assert summary["hit_success_rate"] == round(
+        sum(r["success"] for r in results) / len(results), 4
+    )
+    assert summary["point_reasons"] == {
+        r: sum(1 for p in points if p["reason"] == r) for r in {p["reason"] for p in points}
+    }
+    assert summary["sim_seconds"] >= lines[-1]["time"] > summary["sim_seconds"] - 0.01
+    assert summary["realtime_factor"] == pytest.approx(
+        summary["sim_seconds"] / summary["wall_seconds"], rel=0.01
+    )
+    assert out.stderr.count(" point ") == len(points)  # Progress: one line per point.
 
 
 @pytest.mark.parametrize(
