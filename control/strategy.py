@@ -21,13 +21,12 @@ import numpy as np
 
 from control.arm.joint_plan import JointPlan
 from control.arm.planner import ArmPlanner, PlanFailure
-from control.ball.aim import compute_best_feed_target
+from control.ball.aim import compute_best_feed_target, compute_pass_target, compute_spike_target
 from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import identify_impact_model
 from control.ball.intercept import ArmTiming, build_hitting_zones, compute_intercept
 from control.ball.net_replay import ContactReplay
-from control.ball.strike import NoStrike, StrikeState, plan_strike
-from control.ball.targets import TargetConfig, compute_pass_target, compute_spike_target
+from control.ball.strike import NoStrike, StrikeState, compute_strike
 from control.kinematics import ArenaKinematics
 from control.strategy_config import StrategyConfig
 from sim import NUM_ROBOTS, ROBOT_TEAM, ArenaConfig, ContactKind
@@ -261,20 +260,20 @@ class Strategy:
         speed = p.ball_speed
         if intent == _PASS:
             mate = partner(robot)
-            cfg = TargetConfig(aim_noise=p.aim_noise, pass_time=self.cfg.pass_time)
             paddle = self.kin.compute_paddle_pose(mate, obs.arm_q[mate].copy())[0]
             return compute_pass_target(
-                partner=self.zones[mate], flight=self.flight, rng=rng, partner_paddle=paddle,
-                timing=self.timing, cfg=cfg,
+                partner=self.zones[mate], flight=self.flight, rng=rng,
+                flight_time=self.cfg.pass_time, aim_noise=p.aim_noise, partner_paddle=paddle,
+                timing=self.timing,
             )  # fmt: skip
         T = (self.cfg.serve_time if intent == _SERVE else self.cfg.spike_time) / speed
         others = opponents(robot)
         if intent == _SPIKE and rng.random() < self.cfg.kill_probability:
-            cfg = TargetConfig(aim_noise=p.aim_noise, spike_time=T)
-            return compute_spike_target(
+            target = compute_spike_target(
                 hit_pos, opponents=[self.zones[r] for r in others], net=self.net_model,
-                flight=self.flight, rng=rng, cfg=cfg,
+                flight=self.flight, rng=rng, flight_time=T, aim_noise=p.aim_noise,
             )  # fmt: skip
+            return target, T
         zones = [self.zones[r] for r in ([feed] if feed is not None else others)]
         target = compute_best_feed_target(
             hit_pos, zones=zones, flight_time=T, net=self.net_model, flight=self.flight, rng=rng,
@@ -322,7 +321,7 @@ class Strategy:
         if intent == _PASS:  # Passes are hard for the arm; the spike is the fallback.
             tries = tries[: self.cfg.pass_tries]
         for delay, factor in tries:
-            strike = plan_strike(
+            strike = compute_strike(
                 path, robot=robot, zone=self.zones[robot], target=target, flight_time=T * factor,
                 now=now + delay, paddle=self.paddle_model, flight=self.flight,
                 paddle_pos=paddles[robot], timing=self.timing,

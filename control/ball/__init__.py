@@ -20,4 +20,3 @@ from control.ball.strike import NoStrike as NoStrike
 from control.ball.strike import StrikeLimits as StrikeLimits
 from control.ball.strike import StrikeState as StrikeState
 from control.ball.strike import compute_strike as compute_strike
-from control.ball.strike import plan_strike as plan_strike

@@ -272,7 +272,3 @@ def compute_strike(
         reason = reasons.most_common(1)[0][0] if reasons else "no candidate strike"
         return NoStrike(reason=reason)
     return best
-
-
-plan_strike = compute_strike
-"""Former name of `compute_strike`, kept until `control.strategy` uses the new one."""
