@@ -120,6 +120,22 @@ def _scalar(name: str, value) -> float:
     return float(value)
 
 
+@dataclass(frozen=True, kw_only=True, eq=False)
+class StrikePose:
+    """One inverse-kinematics solution for a strike."""
+
+    travel: float
+    """Time to reach it from the reference joints at the speed limits [s]."""
+    q: np.ndarray
+    """Joint positions, shape (7,) [rad]."""
+    side: float
+    """+1 when the front face strikes, -1 the back face."""
+    residual: float
+    """``sqrt(|dp|^2 + (angle_weight angle)^2)`` of the solution [m]."""
+    converged: bool
+    """Within the residual tolerances."""
+
+
 class ArmPlanner:
     """Plans strikes and moves of the four arms in joint space (see the module docstring)."""
 
@@ -133,11 +149,10 @@ class ArmPlanner:
         self._w_inv = kin.speed_limits**2
 
     # --- inverse kinematics ------------------------------------------------------------------
-    def _solve_poses(self, robot: int, face_pos, normal, q_ref) -> list[tuple]:
-        """Strike poses ``(travel time, q, side, residual, converged)`` from every seed and face,
-        travel time from `q_ref` at the speed limits [s]; converged first, then by travel."""
+    def _solve_poses(self, robot: int, face_pos, normal, q_ref) -> list[StrikePose]:
+        """Strike poses from every seed and face; converged first, then by travel time."""
         cfg, kin = self.cfg, self.kin
-        out: list[tuple] = []
+        out: list[StrikePose] = []
         for side in (1.0, -1.0) if cfg.two_sided else (1.0,):
             pos = face_pos if side > 0 else face_pos - cfg.paddle_thickness * normal
             for seed in compute_seeds(kin, robot, pos, q_ref)[:2]:
@@ -145,11 +160,12 @@ class ArmPlanner:
                     kin, robot, pos, side * normal, seed, q_ref=q_ref, cfg=cfg.ik
                 )
                 ok = pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual
-                if all(np.abs(q - other[1]).max() > 1e-3 for other in out):
+                if all(np.abs(q - other.q).max() > 1e-3 for other in out):
                     travel = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
                     residual = math.hypot(pos_err, cfg.ik.angle_weight * angle)
-                    out.append((travel, q, side, residual, ok))
-        out.sort(key=lambda c: (not c[4], c[0] if c[4] else c[3]))
+                    out.append(StrikePose(travel=travel, q=q, side=side, residual=residual,
+                                          converged=ok))  # fmt: skip
+        out.sort(key=lambda c: (not c.converged, c.travel if c.converged else c.residual))
         return out
 
     def compute_ik(self, robot: int, face_pos, normal, q_seed) -> tuple[np.ndarray, float]:
@@ -162,7 +178,7 @@ class ArmPlanner:
         check_robot(robot)
         face_pos, normal = _vector("face_pos", face_pos, 3), self._unit(normal)
         best = self._solve_poses(robot, face_pos, normal, _vector("q_seed", q_seed, NQ))[0]
-        return best[1], best[3]
+        return best.q, best.residual
 
     @staticmethod
     def _unit(normal) -> np.ndarray:
@@ -211,11 +227,12 @@ class ArmPlanner:
             return PlanFailure(
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
-        poses = [p for p in self._solve_poses(robot, face_pos, normal, q0) if p[4]]
+        poses = [p for p in self._solve_poses(robot, face_pos, normal, q0) if p.converged]
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
-        for _, q_hit, side, _, _ in poses[: cfg.max_candidates]:
+        for pose in poses[: cfg.max_candidates]:
+            q_hit, side = pose.q, pose.side
             result = self._strike_from_pose(
                 robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready
             )
