@@ -7,6 +7,10 @@ Every physics substep (between ``mj_step1`` and ``mj_step2``, see `sim.Physics.s
 
 The driver owns the Pinocchio kinematics of the four arms, the tracker and the controller; the
 strategy only decides which plans the arms follow (it plans with the driver's kinematics model).
+
+If the controller fails (for instance `NonFiniteControl`: a NaN or infinity anywhere in its
+inputs), no torque of it is sent: every arm is held by damped gravity compensation for that
+substep and the failure is kept in `fault` for the match to void the rally.
 """
 
 from __future__ import annotations
@@ -17,6 +21,9 @@ import numpy as np
 
 from control.arm.joint_plan import JointPlan
 from control.arm.osc import OperationalSpaceController, OscConfig
+
+_HOLD_DAMPING = 5.0
+"""Joint damping of the hold after a controller failure [N m s/rad]."""
 from control.arm.tracker import PaddleTracker
 from control.kinematics import ArenaKinematics
 from sim import Physics
@@ -35,15 +42,36 @@ class ArmDriver:
         self.tracker = PaddleTracker(self.kin)
         self.plans: Sequence[JointPlan] = ()
         """The plans the arms follow (set by the match after every decision)."""
+        self.fault: str | None = None
+        """The first controller failure since `take_fault` was last called."""
+        self._limits = np.asarray(physics.cfg.torque_limits, dtype=float)
 
     def compute_torques(self) -> np.ndarray:
         """Joint torques for the current state and plans, shape (4, 7) [N m] (reused buffer).
 
-        Raises whatever the controller raises on non-finite values; the caller voids the rally.
+        Never raises: a controller failure holds the arms (see the module docstring).
         """
         physics = self.physics
-        self.tracker.update_targets(self.plans, physics.data.time, self.targets)
-        return self.osc.update_from_physics(physics, self.targets)
+        try:
+            self.tracker.update_targets(self.plans, physics.data.time, self.targets)
+            return self.osc.update_from_physics(physics, self.targets)
+        except Exception as exc:  # The match voids the rally; the arms are held meanwhile.
+            if self.fault is None:
+                self.fault = f"{type(exc).__name__}: {exc}"
+            return self.compute_hold_torques()
+
+    def compute_hold_torques(self) -> np.ndarray:
+        """Damped gravity compensation of every arm from MuJoCo's bias forces, shape (4, 7)
+        [N m]; zero for any joint whose state is not finite."""
+        d, dof = self.physics.data, self.physics.dof_idx
+        tau = d.qfrc_bias[dof] - _HOLD_DAMPING * d.qvel[dof]
+        tau[~np.isfinite(tau)] = 0.0
+        return np.clip(tau, -self._limits, self._limits)
+
+    def take_fault(self) -> str | None:
+        """The controller failure since the last call (then forgotten), or ``None``."""
+        fault, self.fault = self.fault, None
+        return fault
 
     def update_plans(self, plans: Sequence[JointPlan]) -> None:
         """Follow `plans` from the next substep on."""

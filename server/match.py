@@ -186,6 +186,9 @@ class Match:
             result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")
         self.tick_count += 1
         now = self.physics.time
+        fault = self.driver.take_fault()
+        if result.diverged is None and fault is not None:
+            result = replace(result, diverged=f"control failed: {fault}")
         if result.diverged is not None:
             self._void(now, result.diverged, out)
         else:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -117,5 +118,43 @@ def test_a_failing_controller_voids_the_rally_and_the_loop_survives(monkeypatch)
     assert any(isinstance(e, RallyVoidedEvent) and "injected" in e.reason for e in events)
     _run(match, 3.0)
     voided_at = events[-1].time
+    assert any(isinstance(e, ServeEvent) and e.time > voided_at for e in match.events)
+    assert any(isinstance(e, TouchEvent) and e.time > voided_at for e in match.events)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_non_finite_control_target_never_becomes_a_limit_torque_and_play_goes_on(
+    monkeypatch, bad
+):
+    match = Match(MatchConfig(seed=2))
+    _run(match, 1.0)
+    limits = np.asarray(match.cfg.arena.torque_limits)
+    real = match.driver.tracker.update_targets
+    sent: list[np.ndarray] = []
+
+    def poisoned(plans, t, targets):
+        real(plans, t, targets)
+        if 1.05 <= t < 1.06:  # Ten substeps with a corrupt target for arm 1.
+            targets.pos[1, 0] = bad
+
+    real_step2 = mujoco.mj_step2
+
+    def record_step2(m, d):
+        sent.append(d.ctrl[match.physics.act_idx].copy())
+        real_step2(m, d)
+
+    monkeypatch.setattr(match.driver.tracker, "update_targets", poisoned)
+    monkeypatch.setattr(mujoco, "mj_step2", record_step2)
+    events = []
+    while match.time < 1.2:
+        events.extend(match.tick())
+    voided = [e for e in events if isinstance(e, RallyVoidedEvent)]
+    assert voided and "non-finite" in voided[0].reason
+    sent_arr = np.array(sent)
+    assert np.isfinite(sent_arr).all()
+    assert not (np.abs(sent_arr[:, 1]) >= limits - 1e-9).any(), "a limit torque was sent"
+    monkeypatch.undo()
+    _run(match, 4.0)
+    voided_at = voided[0].time
     assert any(isinstance(e, ServeEvent) and e.time > voided_at for e in match.events)
     assert any(isinstance(e, TouchEvent) and e.time > voided_at for e in match.events)
