@@ -21,12 +21,12 @@ import numpy as np
 
 from control.arm.joint_plan import JointPlan
 from control.arm.osc import OperationalSpaceController, OscConfig
-
-_HOLD_DAMPING = 5.0
-"""Joint damping of the hold after a controller failure [N m s/rad]."""
 from control.arm.tracker import PaddleTracker
 from control.kinematics import ArenaKinematics
 from sim import Physics
+
+_HOLD_DAMPING = 5.0
+"""Joint damping of the hold after a controller failure [N m s/rad]."""
 
 
 class ArmDriver:

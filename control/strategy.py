@@ -155,8 +155,26 @@ class Strategy:
         ):
             return []
         feed = referee.receiver if state.strike_intent is _SERVE else None
-        return self._plan_touch(obs, [state.striker], state.strike_intent, state.intents, rng,
-                                feed=feed)  # fmt: skip
+        path, not_before = self._predict(obs), None
+        if (
+            ROBOT_TEAM[state.striker] is not referee.possession
+            and state.strike_intent is not _SERVE
+        ):
+            # An opponent may play the ball only once it has touched the net.
+            nets = [c.time for c in path.contacts if c.kind is ContactKind.NET]
+            if not nets:
+                self.failures["replan: the ball no longer reaches the net"] += 1
+                return self._abandon(obs)
+            not_before = nets[0]
+        events = self._plan_touch(obs, [state.striker], state.strike_intent, state.intents, rng,
+                                  feed=feed, path=path, not_before=not_before)  # fmt: skip
+        return events or self._abandon(obs)
+
+    def _abandon(self, obs: Observation) -> list[AttemptEvent]:
+        """The planned strike cannot happen any more: everybody back to the ready pose."""
+        self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time,
+                                   hitter=self.state.hitter)  # fmt: skip
+        return []
 
     def update(
         self,
@@ -282,10 +300,20 @@ class Strategy:
         return target, T
 
     def _plan_touch(
-        self, obs: Observation, eligible, intent: Intent, rest, rng, feed: int | None = None
+        self,
+        obs: Observation,
+        eligible,
+        intent: Intent,
+        rest,
+        rng,
+        feed: int | None = None,
+        path=None,
+        not_before: float | None = None,
     ) -> list[AttemptEvent]:
-        now = obs.time
-        path = self._predict(obs)
+        """Plan the touch of the first of `eligible` to reach the ball (no earlier than
+        `not_before` [s], e.g. the net contact an opponent must wait for)."""
+        path = path or self._predict(obs)
+        now = obs.time if not_before is None else max(obs.time, not_before)
         paddles = [
             self.kin.compute_paddle_pose(r, obs.arm_q[r].copy())[0] for r in range(NUM_ROBOTS)
         ]
@@ -300,15 +328,18 @@ class Strategy:
             self.failures[f"{intent.value}: no intercept ({path.end})"] += 1
         for _, robot, icpt in order:
             for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
-                events = self._try_strikes(obs, path, paddles, robot, icpt, choice, rest, rng, feed)
+                events = self._try_strikes(
+                    obs, path, paddles, robot, icpt, choice, rest, rng, feed, now
+                )
                 if events:
                     return events
         return []
 
     def _try_strikes(
-        self, obs: Observation, path, paddles, robot, icpt, intent: Intent, rest, rng, feed
+        self, obs, path, paddles, robot, icpt, intent: Intent, rest, rng, feed, earliest: float
     ) -> list[AttemptEvent]:
-        """`robot`'s strike with `intent`, trying delays and flight times; [] if none works."""
+        """`robot`'s strike with `intent` no earlier than `earliest` [s], trying delays and flight
+        times; [] if none works."""
         now = obs.time
         if intent != _PASS:
             rest = ()  # A spike ends the possession's plan.
@@ -323,7 +354,7 @@ class Strategy:
         for delay, factor in tries:
             strike = compute_strike(
                 path, robot=robot, zone=self.zones[robot], target=target, flight_time=T * factor,
-                now=now + delay, paddle=self.paddle_model, flight=self.flight,
+                now=earliest + delay, paddle=self.paddle_model, flight=self.flight,
                 paddle_pos=paddles[robot], timing=self.timing,
             )  # fmt: skip
             if isinstance(strike, NoStrike):

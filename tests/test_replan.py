@@ -1,0 +1,47 @@
+"""Switching gravity mid-flight re-predicts the ball and re-plans the expected strike at once."""
+
+from __future__ import annotations
+
+import pytest
+
+from server.match import Match, MatchConfig
+from sim.events import AttemptEvent, AttemptResultEvent, ParamChangeEvent
+
+TOGGLE = 20.811
+"""A moment of seed 1's game when robot 0 waits for a spike returned off the net, 0.35 s before
+its planned strike (found by trying every planned strike of the first 30 s; most balls flown
+straight after gravity goes off are out of every robot's reach or never reach the net)."""
+
+
+def _play_until_result(match: Match, robot: int) -> tuple[list, AttemptResultEvent]:
+    events: list = []
+    while True:
+        for e in match.tick():
+            events.append(e)
+            if isinstance(e, AttemptResultEvent) and e.robot == robot:
+                return events, e
+
+
+@pytest.mark.slow
+def test_gravity_switched_off_mid_flight_replans_and_the_next_touch_succeeds(monkeypatch):
+    match = Match(MatchConfig(seed=1))
+    while match.time < TOGGLE - 1e-9:
+        match.tick()
+    old = match.strategy.state
+    assert old.striker == 0 and old.t_hit is not None and 0.3 < old.t_hit - match.time < 0.4
+
+    match.set_param("gravity", False)
+    events, result = _play_until_result(match, 0)
+    change = next(i for i, e in enumerate(events) if isinstance(e, ParamChangeEvent))
+    replanned = events[change + 1]
+    assert isinstance(replanned, AttemptEvent) and replanned.robot == 0
+    assert replanned.time == events[change].time  # In the same tick as the change.
+    assert replanned.t_hit != old.t_hit
+    assert result.touched and result.success
+
+    # The same moment without the re-plan: the strike planned for the old flight misses.
+    match.seek(TOGGLE)
+    monkeypatch.setattr(match.strategy, "replan", lambda *args: [])
+    match.set_param("gravity", False)
+    _, stale = _play_until_result(match, 0)
+    assert not stale.success
