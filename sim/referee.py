@@ -118,7 +118,10 @@ class RefereeState:
     last_touch_time: float = -math.inf
     last_net_time: float = -math.inf
     net_since: float | None = None
-    """Start of the ongoing net contact, if any [s]."""
+    """Start of the ongoing net contact, if any [s]; a flickering contact counts from the start
+    of its first piece (so a roll is called however its contact flickers)."""
+    net_start: float = -math.inf
+    """Start of the last net contact that was not a flicker of the one before [s]."""
     possession_start: float = 0.0
     serve_in_play: bool = False
     """The serve reached the net and nobody has touched it since."""
@@ -236,9 +239,9 @@ def _touch(state: RefereeState, robot: int, now: float, out: list[Event]) -> Ref
 def _net(state: RefereeState, event: ContactEvent, out: list[Event]) -> RefereeState:
     now = event.time
     flicker = state.phase is Phase.RALLY and now - state.last_net_time <= state.cfg.pocket_window
-    state = replace(state, net_since=now)
-    if flicker and state.touches == 0:
-        return state  # The same bounce, its contact flickering.
+    if flicker and state.touches == 0:  # The same bounce, its contact flickering.
+        return replace(state, net_since=state.net_start)
+    state = replace(state, net_since=now, net_start=now)
     out.append(NetEvent(time=now, pos=event.pos))
     if state.phase is Phase.SERVE_TOSS:
         return _service_fault(state, "toss_dropped", now, out)

@@ -428,11 +428,6 @@ def test_rim_right_after_the_net_is_a_pocket_legal_in_a_rally_but_not_on_a_serve
         assert state.phase is Phase.RALLY and state.possession is Team.RED and state.touches == 1
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a flicker restarts the roll clock (net_since = the flicker's begin in sim/referee.py "
-    "_net), so a roll whose net contact flickers is never called",
-)
 def test_roll_whose_net_contact_flickers_is_still_a_roll():
     segments = [bounce(t, NET, duration=0.06) for t in (0.97, 1.04)]  # Gaps of 10 ms.
     state, events = play(build_referee(), [*FIELDED, bounce(0.9, NET, duration=0.06), *segments])
