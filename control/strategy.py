@@ -1,11 +1,12 @@
 """Strategy: who plays the ball, pass or spike and where to. Decisions only: it chooses the arms'
 joint plans, and the arm driver (`control.driver`) turns them into torques every substep.
 
-Decisions are made when the ball leaves the net or a robot: the flight is predicted, the earliest
-feasible intercept among the eligible robots picks the striker, the intent of the touch comes from
-the possession's plan (drawn from the match's one random generator when the possession starts), the
-target from the intent, the strike state from the mirror law and the arm's joint plan from the arm
-planner. A strike no robot can make is no attempt: the ball drops and the point is lost.
+Decisions are made when the ball leaves the net or a robot (and when gravity is switched): who may
+play the ball next, with what intent (the possession's plan, drawn from the match's one random
+generator when the possession starts), and whether the current plan still holds. How a touch is
+made (prediction, intercept, target, strike, arm plan) is `control.touch.TouchPlanner`'s; the
+earliest feasible intercept among the eligible robots picks the striker. A strike no robot can
+make is no attempt: the ball drops and the point is lost.
 
 Decisions read a copied `sim.physics.Observation` of the world, never MjData.
 """
@@ -20,18 +21,11 @@ import mujoco
 import numpy as np
 
 from control.arm.joint_plan import JointPlan
-from control.arm.planner import ArmPlanner, PlanFailure
-from control.ball.aim import compute_best_feed_target, compute_pass_target, compute_spike_target
-from control.ball.flight import build_flight_config, compute_flight
-from control.ball.impact import identify_impact_model
-from control.ball.intercept import ArmTiming, build_hitting_zones, compute_intercept
-from control.ball.net_replay import ContactReplay
-from control.ball.strike import NoStrike, StrikeState, compute_strike
 from control.kinematics import ArenaKinematics
 from control.strategy_config import StrategyConfig
-from sim import NUM_ROBOTS, ROBOT_TEAM, ArenaConfig, ContactKind
-from sim.arena import NET_SURFACE, paddle_geom_name
-from sim.constants import opponents, other_team, partner, team_robots
+from control.touch import TouchPlanner
+from sim import ROBOT_TEAM, ArenaConfig, ContactKind
+from sim.constants import other_team, partner, team_robots
 from sim.contacts import ContactEvent
 from sim.events import AttemptEvent, Intent
 from sim.params import MatchParams
@@ -75,20 +69,10 @@ class Strategy:
         cfg: StrategyConfig | None = None,
     ) -> None:
         self.cfg = cfg = cfg or StrategyConfig()
-        self.arena = arena
-        self.kin = kin
-        self.planner = ArmPlanner(kin)
-        self.zones = build_hitting_zones(arena.bases)
-        self.timing = ArmTiming(latency=cfg.arm_latency, speed=cfg.arm_speed)
-        self.paddle_model = identify_impact_model(mj_model, paddle_geom_name(0))
-        self.net_model = identify_impact_model(mj_model, NET_SURFACE)
-        self.replay = ContactReplay(arena, gravity_on=True)
-        self.flight = build_flight_config(arena, gravity_on=True)
-        self.ready_q = np.asarray(arena.ready_q, dtype=float)
+        self.touch = TouchPlanner(arena, mj_model, kin, cfg)
+        """How touches are made (prediction, intercept, aim, strike, arm plan)."""
         self.params = MatchParams()
-        self.state = StrategyState(plans=self._hold_all(obs))
-        self.failures: Counter[str] = Counter()
-        """Why touches could not be planned (diagnostics only; not part of the state)."""
+        self.state = StrategyState(plans=self.touch.hold_all(obs))
 
     @property
     def plans(self) -> tuple[JointPlan, ...]:
@@ -99,9 +83,16 @@ class Strategy:
     def update_params(self, params: MatchParams) -> None:
         """Use `params` from the next decision on (gravity: the prediction follows at once)."""
         self.params = params
-        if (self.flight.gravity > 0) != params.gravity:
-            self.flight = build_flight_config(self.arena, gravity_on=params.gravity)
-            self.replay.set_gravity(params.gravity)
+        self.touch.update_params(params)
+
+    @property
+    def failures(self) -> Counter[str]:
+        """Why touches could not be planned (diagnostics only; not part of the state)."""
+        return self.touch.failures
+
+    def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
+        """Where the ball appears for `server`'s serve and its velocity (see `TouchPlanner`)."""
+        return self.touch.compute_toss(server)
 
     def snapshot(self) -> StrategyState:
         return self.state
@@ -110,31 +101,16 @@ class Strategy:
         self.state = state
 
     # --- decisions ----------------------------------------------------------------------------
-    def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
-        """Where the ball appears for `server`'s serve and its velocity: ``(pos [m], vel [m/s])``.
-
-        Rising with gravity on (it comes back down through the hitting zone); without gravity at
-        rest `float_gap` in front of the server's ready paddle face.
-        """
-        if not self.params.gravity:
-            # The ball waits in front of the ready paddle's face, where the arm pushes it.
-            pos, rot = self.kin.compute_paddle_transform(server, self.ready_q)
-            return pos + self.cfg.float_gap * rot[:, 2], np.zeros(3)
-        base = np.asarray(self.arena.bases[server], dtype=float)
-        toward_net = -base / np.linalg.norm(base)
-        pos = np.array([*(base + self.cfg.toss_reach * toward_net), self.cfg.toss_height])
-        return pos, np.array([0.0, 0.0, self.cfg.toss_speed])
-
     def begin_serve(
         self, obs: Observation, referee: RefereeState, rng: np.random.Generator
     ) -> list[AttemptEvent]:
         """Plan the serve of the ball just tossed; the others get ready."""
-        self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time)
+        self.state = StrategyState(plans=self.touch.hold_all(obs), planned_at=obs.time)
         return self._plan_touch(obs, [referee.server], _SERVE, (), rng, feed=referee.receiver)
 
     def end_rally(self, obs: Observation) -> None:
         """Everybody back to the ready pose."""
-        self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time)
+        self.state = StrategyState(plans=self.touch.hold_all(obs), planned_at=obs.time)
 
     def replan(
         self, obs: Observation, referee: RefereeState, rng: np.random.Generator
@@ -155,7 +131,7 @@ class Strategy:
         ):
             return []
         feed = referee.receiver if state.strike_intent is _SERVE else None
-        path, not_before = self._predict(obs), None
+        path, not_before = self.touch.predict(obs), None
         if (
             ROBOT_TEAM[state.striker] is not referee.possession
             and state.strike_intent is not _SERVE
@@ -172,7 +148,7 @@ class Strategy:
 
     def _abandon(self, obs: Observation) -> list[AttemptEvent]:
         """The planned strike cannot happen any more: everybody back to the ready pose."""
-        self.state = StrategyState(plans=self._hold_all(obs), planned_at=obs.time,
+        self.state = StrategyState(plans=self.touch.hold_all(obs), planned_at=obs.time,
                                    hitter=self.state.hitter)  # fmt: skip
         return []
 
@@ -222,7 +198,7 @@ class Strategy:
                 and ROBOT_TEAM[striker] is referee.possession
                 and state.t_hit is not None
                 and state.t_hit > now
-                and self._still_on_course(obs, state.t_hit, state.ball_at_hit)
+                and self.touch.still_on_course(obs, state.t_hit, state.ball_at_hit)
             ):
                 return []
             return self._plan_return(obs, None, referee, rng)
@@ -245,141 +221,21 @@ class Strategy:
         eligible = [referee.receiver] if serve else list(team_robots(team))
         return self._plan_touch(obs, eligible, intents[0], intents[1:], rng)
 
-    def _predict(self, obs: Observation):
-        return compute_flight(obs.ball_pos, obs.ball_vel, obs.ball_angvel, cfg=self.flight,
-                              t0=obs.time, replay=self.replay)  # fmt: skip
-
-    def _still_on_course(self, obs: Observation, t_hit: float, ball_at_hit) -> bool:
-        """Whether the ball, predicted afresh, is where the current strike expects it."""
-        path = self._predict(obs)
-        if not path.ok or t_hit > path.t_end:
-            return False
-        return float(np.linalg.norm(path.position(t_hit) - ball_at_hit)) < self.cfg.replan_error
-
     # --- helpers ------------------------------------------------------------------------------
-    def _hold_all(self, obs: Observation) -> tuple[JointPlan, ...]:
-        """Every arm back to the ready pose from where it is."""
-        return tuple(
-            self.planner.plan_move(
-                r,
-                obs.arm_q[r].copy(),
-                obs.arm_dq[r].copy(),
-                now=obs.time,
-                q_goal=self.ready_q,
-                duration=self.cfg.settle_time,
-            )  # fmt: skip
-            for r in range(NUM_ROBOTS)
-        )
-
-    def _target(
-        self, obs: Observation, intent: Intent, robot: int, hit_pos, rng, feed: int | None
-    ) -> tuple[np.ndarray, float]:
-        p = self.params
-        speed = p.ball_speed
-        if intent == _PASS:
-            mate = partner(robot)
-            paddle = self.kin.compute_paddle_pose(mate, obs.arm_q[mate].copy())[0]
-            return compute_pass_target(
-                partner=self.zones[mate], flight=self.flight, rng=rng,
-                flight_time=self.cfg.pass_time, aim_noise=p.aim_noise, partner_paddle=paddle,
-                timing=self.timing,
-            )  # fmt: skip
-        T = (self.cfg.serve_time if intent == _SERVE else self.cfg.spike_time) / speed
-        others = opponents(robot)
-        if intent == _SPIKE and rng.random() < self.cfg.kill_probability:
-            target = compute_spike_target(
-                hit_pos, opponents=[self.zones[r] for r in others], net=self.net_model,
-                flight=self.flight, rng=rng, flight_time=T, aim_noise=p.aim_noise,
-            )  # fmt: skip
-            return target, T
-        zones = [self.zones[r] for r in ([feed] if feed is not None else others)]
-        target = compute_best_feed_target(
-            hit_pos, zones=zones, flight_time=T, net=self.net_model, flight=self.flight, rng=rng,
-            aim_noise=p.aim_noise,
-        )  # fmt: skip
-        return target, T
-
-    def _plan_touch(
-        self,
-        obs: Observation,
-        eligible,
-        intent: Intent,
-        rest,
-        rng,
-        feed: int | None = None,
-        path=None,
-        not_before: float | None = None,
-    ) -> list[AttemptEvent]:
-        """Plan the touch of the first of `eligible` to reach the ball (no earlier than
-        `not_before` [s], e.g. the net contact an opponent must wait for)."""
-        path = path or self._predict(obs)
-        now = obs.time if not_before is None else max(obs.time, not_before)
-        paddles = [
-            self.kin.compute_paddle_pose(r, obs.arm_q[r].copy())[0] for r in range(NUM_ROBOTS)
-        ]
-        order = []
-        for robot in eligible:
-            icpt = compute_intercept(path, self.zones, now=now, eligible=[robot],
-                                     paddles=paddles, timing=self.timing)  # fmt: skip
-            if icpt is not None:
-                order.append((icpt.time, robot, icpt))
-        order.sort(key=lambda item: item[0])
-        if not order:
-            self.failures[f"{intent.value}: no intercept ({path.end})"] += 1
-        for _, robot, icpt in order:
-            for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
-                events = self._try_strikes(
-                    obs, path, paddles, robot, icpt, choice, rest, rng, feed, now
-                )
-                if events:
-                    return events
-        return []
-
-    def _try_strikes(
-        self, obs, path, paddles, robot, icpt, intent: Intent, rest, rng, feed, earliest: float
-    ) -> list[AttemptEvent]:
-        """`robot`'s strike with `intent` no earlier than `earliest` [s], trying delays and flight
-        times; [] if none works."""
-        now = obs.time
-        if intent != _PASS:
-            rest = ()  # A spike ends the possession's plan.
-        target, T = self._target(obs, intent, robot, icpt.pos, rng, feed)
-        q, dq = obs.arm_q[robot].copy(), obs.arm_dq[robot].copy()
-        delays = self.cfg.strike_delays
-        if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.
-            delays = tuple(d + 0.4 for d in delays)
-        tries = [(d, f) for d in delays for f in self.cfg.flight_time_factors]
-        if intent == _PASS:  # Passes are hard for the arm; the spike is the fallback.
-            tries = tries[: self.cfg.pass_tries]
-        for delay, factor in tries:
-            strike = compute_strike(
-                path, robot=robot, zone=self.zones[robot], target=target, flight_time=T * factor,
-                now=earliest + delay, paddle=self.paddle_model, flight=self.flight,
-                paddle_pos=paddles[robot], timing=self.timing,
-            )  # fmt: skip
-            if isinstance(strike, NoStrike):
-                self.failures[f"{intent.value}: {strike.reason}"] += 1
-                continue
-            plan = self.planner.plan_strike(
-                robot, q, dq, now=now, t_hit=strike.t_hit, face_pos=strike.face_pos,
-                normal=strike.normal, paddle_speed=strike.paddle_speed, ready_q=self.ready_q,
-            )  # fmt: skip
-            if isinstance(plan, PlanFailure):
-                self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
-                continue
-            return self._commit(now, robot, intent, rest, plan, strike)
-        return []
-
-    def _commit(
-        self, now: float, robot: int, intent: Intent, rest, plan: JointPlan, strike: StrikeState
-    ) -> list[AttemptEvent]:
+    def _plan_touch(self, obs: Observation, eligible, intent: Intent, rest, rng,
+                    **kwargs) -> list[AttemptEvent]:  # fmt: skip
+        """Plan the touch (`TouchPlanner.plan_touch`); commit it: the arm's plan, the attempt."""
+        touch = self.touch.plan_touch(obs, eligible, intent, rest, rng, **kwargs)
+        if touch is None:
+            return []
+        now, strike = obs.time, touch.strike
         plans = list(self.state.plans)
-        plans[robot] = plan
-        self.state = replace(self.state, plans=tuple(plans), intents=tuple(rest), striker=robot,
-                             strike_intent=intent, planned_at=now, t_hit=float(strike.t_hit),
-                             ball_at_hit=strike.ball_pos.copy())  # fmt: skip
+        plans[touch.robot] = touch.plan
+        self.state = replace(self.state, plans=tuple(plans), intents=touch.rest,
+                             striker=touch.robot, strike_intent=touch.intent, planned_at=now,
+                             t_hit=float(strike.t_hit), ball_at_hit=strike.ball_pos.copy())  # fmt: skip
         return [AttemptEvent(
-            time=now, robot=robot, intent=intent, t_hit=float(strike.t_hit),
+            time=now, robot=touch.robot, intent=touch.intent, t_hit=float(strike.t_hit),
             intercept=_vec3(strike.ball_pos), target=_vec3(strike.target),
         )]  # fmt: skip
 

@@ -9,8 +9,6 @@ from dataclasses import dataclass
 class StrategyConfig:
     """How the robots play."""
 
-    substeps: int = 1
-    """Physics substeps per control step (1 ms each by default)."""
     toss_reach: float = 0.55
     """Toss point: distance from the server's base axis toward the net [m]."""
     toss_height: float = 0.75
@@ -43,7 +41,5 @@ class StrategyConfig:
     """Duration of a move back to the ready pose [s]."""
 
     def __post_init__(self) -> None:
-        if not 1 <= self.substeps <= 10:
-            raise ValueError(f"`substeps` must be in [1, 10], got {self.substeps}")
         if not 0.0 <= self.kill_probability <= 1.0:
             raise ValueError(f"`kill_probability` must be in [0, 1], got {self.kill_probability}")

@@ -1,0 +1,223 @@
+"""How a touch is made: the ball's flight predicted, the earliest intercept, the target of the
+intent, the strike state by the mirror law and the arm's joint plan within the Panda's limits.
+
+`TouchPlanner` answers "can one of these robots play the ball with this intent, and how?"; the
+strategy (`control.strategy`) decides who should try, with what intent, and when.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from control.arm.joint_plan import JointPlan
+from control.arm.planner import ArmPlanner, PlanFailure
+from control.ball.aim import compute_best_feed_target, compute_pass_target, compute_spike_target
+from control.ball.flight import FlightPath, build_flight_config, compute_flight
+from control.ball.impact import identify_impact_model
+from control.ball.intercept import ArmTiming, build_hitting_zones, compute_intercept
+from control.ball.net_replay import ContactReplay
+from control.ball.strike import NoStrike, StrikeState, compute_strike
+from control.kinematics import ArenaKinematics
+from control.strategy_config import StrategyConfig
+from sim import NUM_ROBOTS, ArenaConfig
+from sim.arena import NET_SURFACE, paddle_geom_name
+from sim.constants import opponents, partner
+from sim.events import Intent
+from sim.params import MatchParams
+from sim.physics import Observation
+
+_SPIKE, _PASS, _SERVE = Intent.SPIKE, Intent.PASS, Intent.SERVE
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PlannedTouch:
+    """A touch that can be made."""
+
+    robot: int
+    """The robot that plays the ball."""
+    intent: Intent
+    """Its intent (a pass the arm cannot make falls back to a spike)."""
+    rest: tuple[Intent, ...]
+    """Intents of the possession's touches after this one."""
+    plan: JointPlan
+    """The arm's joint plan through the strike."""
+    strike: StrikeState
+    """Contact time, ball and paddle state at contact, target."""
+
+
+class TouchPlanner:
+    """Plans touches for the strategy; holds the ball and arm models it needs."""
+
+    def __init__(
+        self,
+        arena: ArenaConfig,
+        mj_model: mujoco.MjModel,
+        kin: ArenaKinematics,
+        cfg: StrategyConfig,
+    ) -> None:
+        self.cfg = cfg
+        self.arena = arena
+        self.kin = kin
+        self.planner = ArmPlanner(kin)
+        self.zones = build_hitting_zones(arena.bases)
+        self.timing = ArmTiming(latency=cfg.arm_latency, speed=cfg.arm_speed)
+        self.paddle_model = identify_impact_model(mj_model, paddle_geom_name(0))
+        self.net_model = identify_impact_model(mj_model, NET_SURFACE)
+        self.replay = ContactReplay(arena, gravity_on=True)
+        self.flight = build_flight_config(arena, gravity_on=True)
+        self.ready_q = np.asarray(arena.ready_q, dtype=float)
+        self.params = MatchParams()
+        self.failures: Counter[str] = Counter()
+        """Why touches could not be planned (diagnostics only; not part of any state)."""
+
+    def update_params(self, params: MatchParams) -> None:
+        """Use `params` from the next plan on (gravity: the prediction follows at once)."""
+        self.params = params
+        if (self.flight.gravity > 0) != params.gravity:
+            self.flight = build_flight_config(self.arena, gravity_on=params.gravity)
+            self.replay.set_gravity(params.gravity)
+
+    def compute_toss(self, server: int) -> tuple[np.ndarray, np.ndarray]:
+        """Where the ball appears for `server`'s serve and its velocity: ``(pos [m], vel [m/s])``.
+
+        Rising with gravity on (it comes back down through the hitting zone); without gravity at
+        rest `float_gap` in front of the server's ready paddle face.
+        """
+        if not self.params.gravity:
+            # The ball waits in front of the ready paddle's face, where the arm pushes it.
+            pos, rot = self.kin.compute_paddle_transform(server, self.ready_q)
+            return pos + self.cfg.float_gap * rot[:, 2], np.zeros(3)
+        base = np.asarray(self.arena.bases[server], dtype=float)
+        toward_net = -base / np.linalg.norm(base)
+        pos = np.array([*(base + self.cfg.toss_reach * toward_net), self.cfg.toss_height])
+        return pos, np.array([0.0, 0.0, self.cfg.toss_speed])
+
+    def predict(self, obs: Observation) -> FlightPath:
+        """The ball's flight from `obs` under the current gravity."""
+        return compute_flight(obs.ball_pos, obs.ball_vel, obs.ball_angvel, cfg=self.flight,
+                              t0=obs.time, replay=self.replay)  # fmt: skip
+
+    def still_on_course(self, obs: Observation, t_hit: float, ball_at_hit) -> bool:
+        """Whether the ball, predicted afresh, is where the current strike expects it."""
+        path = self.predict(obs)
+        if not path.ok or t_hit > path.t_end:
+            return False
+        return float(np.linalg.norm(path.position(t_hit) - ball_at_hit)) < self.cfg.replan_error
+
+    def hold_all(self, obs: Observation) -> tuple[JointPlan, ...]:
+        """Every arm back to the ready pose from where it is."""
+        return tuple(
+            self.planner.plan_move(
+                r,
+                obs.arm_q[r].copy(),
+                obs.arm_dq[r].copy(),
+                now=obs.time,
+                q_goal=self.ready_q,
+                duration=self.cfg.settle_time,
+            )  # fmt: skip
+            for r in range(NUM_ROBOTS)
+        )
+
+    def _target(
+        self, obs: Observation, intent: Intent, robot: int, hit_pos, rng, feed: int | None
+    ) -> tuple[np.ndarray, float]:
+        p = self.params
+        speed = p.ball_speed
+        if intent == _PASS:
+            mate = partner(robot)
+            paddle = self.kin.compute_paddle_pose(mate, obs.arm_q[mate].copy())[0]
+            return compute_pass_target(
+                partner=self.zones[mate], flight=self.flight, rng=rng,
+                flight_time=self.cfg.pass_time, aim_noise=p.aim_noise, partner_paddle=paddle,
+                timing=self.timing,
+            )  # fmt: skip
+        T = (self.cfg.serve_time if intent == _SERVE else self.cfg.spike_time) / speed
+        others = opponents(robot)
+        if intent == _SPIKE and rng.random() < self.cfg.kill_probability:
+            target = compute_spike_target(
+                hit_pos, opponents=[self.zones[r] for r in others], net=self.net_model,
+                flight=self.flight, rng=rng, flight_time=T, aim_noise=p.aim_noise,
+            )  # fmt: skip
+            return target, T
+        zones = [self.zones[r] for r in ([feed] if feed is not None else others)]
+        target = compute_best_feed_target(
+            hit_pos, zones=zones, flight_time=T, net=self.net_model, flight=self.flight, rng=rng,
+            aim_noise=p.aim_noise,
+        )  # fmt: skip
+        return target, T
+
+    def plan_touch(
+        self,
+        obs: Observation,
+        eligible,
+        intent: Intent,
+        rest,
+        rng,
+        feed: int | None = None,
+        path=None,
+        not_before: float | None = None,
+    ) -> PlannedTouch | None:
+        """The touch of the first of `eligible` to reach the ball (no earlier than `not_before`
+        [s], e.g. the net contact an opponent must wait for), or ``None``."""
+        path = path or self.predict(obs)
+        now = obs.time if not_before is None else max(obs.time, not_before)
+        paddles = [
+            self.kin.compute_paddle_pose(r, obs.arm_q[r].copy())[0] for r in range(NUM_ROBOTS)
+        ]
+        order = []
+        for robot in eligible:
+            icpt = compute_intercept(path, self.zones, now=now, eligible=[robot],
+                                     paddles=paddles, timing=self.timing)  # fmt: skip
+            if icpt is not None:
+                order.append((icpt.time, robot, icpt))
+        order.sort(key=lambda item: item[0])
+        if not order:
+            self.failures[f"{intent.value}: no intercept ({path.end})"] += 1
+        for _, robot, icpt in order:
+            for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
+                touch = self._try_strikes(
+                    obs, path, paddles, robot, icpt, choice, rest, rng, feed, now
+                )
+                if touch is not None:
+                    return touch
+        return None
+
+    def _try_strikes(
+        self, obs, path, paddles, robot, icpt, intent: Intent, rest, rng, feed, earliest: float
+    ) -> PlannedTouch | None:
+        """`robot`'s strike with `intent` no earlier than `earliest` [s], trying delays and flight
+        times; ``None`` if none works."""
+        now = obs.time
+        if intent != _PASS:
+            rest = ()  # A spike ends the possession's plan.
+        target, T = self._target(obs, intent, robot, icpt.pos, rng, feed)
+        q, dq = obs.arm_q[robot].copy(), obs.arm_dq[robot].copy()
+        delays = self.cfg.strike_delays
+        if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.
+            delays = tuple(d + 0.4 for d in delays)
+        tries = [(d, f) for d in delays for f in self.cfg.flight_time_factors]
+        if intent == _PASS:  # Passes are hard for the arm; the spike is the fallback.
+            tries = tries[: self.cfg.pass_tries]
+        for delay, factor in tries:
+            strike = compute_strike(
+                path, robot=robot, zone=self.zones[robot], target=target, flight_time=T * factor,
+                now=earliest + delay, paddle=self.paddle_model, flight=self.flight,
+                paddle_pos=paddles[robot], timing=self.timing,
+            )  # fmt: skip
+            if isinstance(strike, NoStrike):
+                self.failures[f"{intent.value}: {strike.reason}"] += 1
+                continue
+            plan = self.planner.plan_strike(
+                robot, q, dq, now=now, t_hit=strike.t_hit, face_pos=strike.face_pos,
+                normal=strike.normal, paddle_speed=strike.paddle_speed, ready_q=self.ready_q,
+            )  # fmt: skip
+            if isinstance(plan, PlanFailure):
+                self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
+                continue
+            return PlannedTouch(robot=robot, intent=intent, rest=tuple(rest), plan=plan,
+                                strike=strike)  # fmt: skip
+        return None
