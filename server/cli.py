@@ -7,6 +7,8 @@ command with exit code 2 and one line naming the option and what it allows, befo
 
 from __future__ import annotations
 
+import contextlib
+import io
 import re
 import sys
 from collections.abc import Callable
@@ -65,11 +67,29 @@ def compute_usage_message(exc: ValueError) -> str:
     return re.sub(r"`(\w+)`", lambda m: "--" + m.group(1).replace("_", "-"), str(exc))
 
 
+def compute_parse_message(text: str) -> str:
+    """One line from tyro's boxed parse error: its message and the option's help line."""
+    lines = [line.strip(" │╭╮╰╯─\n") for line in text.splitlines()]
+    lines = [line for line in lines if line and "helptext" not in line.lower()]
+    lines = [line for line in lines if not line.startswith("For full")]
+    body = [line for line in lines[1:] if not line.endswith("error")] or lines or ["bad arguments"]
+    return "; ".join(body[:2]) + "; nothing started"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``spikeball`` console script; returns the exit code."""
     args = list(sys.argv[1:] if argv is None else argv)
     name = " ".join(a for a in args[:2] if not a.startswith("-")) or "spikeball"
-    cmd = tyro.cli(Command, args=args, prog="spikeball")
+    errors = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(errors):
+            cmd = tyro.cli(Command, args=args, prog="spikeball")
+    except SystemExit as exc:
+        if exc.code not in (0, None):
+            print(f"spikeball {name}: {compute_parse_message(errors.getvalue())}", file=sys.stderr)
+        else:
+            sys.stderr.write(errors.getvalue())
+        return int(exc.code or 0)
     try:
         cmd.check()
     except ValueError as exc:

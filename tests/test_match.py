@@ -9,7 +9,15 @@ import numpy as np
 import pytest
 
 from server.match import Match, MatchConfig
-from sim.events import ParamChangeEvent, RallyVoidedEvent, ServeEvent, TouchEvent, event_from_dict
+from sim.events import (
+    GameOverEvent,
+    ParamChangeEvent,
+    PointEvent,
+    RallyVoidedEvent,
+    ServeEvent,
+    TouchEvent,
+    event_from_dict,
+)
 from sim.params import MatchParams
 
 
@@ -158,3 +166,21 @@ def test_a_non_finite_control_target_never_becomes_a_limit_torque_and_play_goes_
     voided_at = voided[0].time
     assert any(isinstance(e, ServeEvent) and e.time > voided_at for e in match.events)
     assert any(isinstance(e, TouchEvent) and e.time > voided_at for e in match.events)
+
+
+def test_games_follow_each_other_and_the_match_ends_after_the_last():
+    match = Match(MatchConfig(seed=6, games=2, params=MatchParams(points_to_win=1)))
+    while not match.finished and match.time < 120.0:
+        match.tick()
+    assert match.finished and len(match.scores) == 2
+    overs = [e for e in match.events if isinstance(e, GameOverEvent)]
+    assert [tuple(o.score) for o in overs] == list(match.scores)
+    for score in match.scores:  # Each to 1 point but won by 2: 2-0 or 0-2... or longer.
+        assert max(score) >= 2 and abs(score[0] - score[1]) == 2
+    first_of_game2 = next(
+        e for e in match.events if isinstance(e, PointEvent) and e.time > overs[0].time
+    )
+    assert sum(first_of_game2.score) == 1  # The second game starts at 0-0.
+    assert match.game == 2
+    ticks = match.tick_count
+    assert match.tick() == [] and match.tick_count == ticks  # Nothing more happens.
