@@ -91,6 +91,12 @@ def test_model_rejects_an_output_that_is_not_xml(tmp_path, capsys):
             ["model", "--out", "/no/such/folder/a.xml"],
             "--out folder '/no/such/folder' does not exist",
         ),
+        (
+            ["run", "--seed", "abc"],
+            "spikeball run: Error parsing --seed: invalid literal for int()",
+        ),
+        (["run", "--warp-speed", "9"], "spikeball run: Unrecognized options: --warp-speed"),
+        (["bench", "nope"], "Available subcommands: physics, bounce, control, strike, history"),
     ],
 )
 def test_every_command_rejects_a_bad_option_in_one_line_with_exit_code_2(args, message):
