@@ -21,6 +21,7 @@ import tyro
 from server.bench import Bench, run_bench
 from server.demo import Demo, run_demo
 from server.run import Run, run_matches
+from server.serve_match import ServeMatch, run_serve_match
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -49,6 +50,7 @@ def run_model(cmd: Model) -> int:
 
 Command = (
     Annotated[Run, tyro.conf.subcommand("run")]
+    | Annotated[ServeMatch, tyro.conf.subcommand("match")]
     | Annotated[Model, tyro.conf.subcommand("model")]
     | Annotated[Demo, tyro.conf.subcommand("demo")]
     | Annotated[Bench, tyro.conf.subcommand("bench")]
@@ -56,6 +58,7 @@ Command = (
 
 RUNNERS: dict[type, Callable[[Any], int]] = {
     Run: run_matches,
+    ServeMatch: run_serve_match,
     Model: run_model,
     Demo: run_demo,
     Bench: run_bench,

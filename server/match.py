@@ -84,6 +84,13 @@ class Match:
         compute_param_change(self.params, name, value)
         self.timeline.submit(name, value)
 
+    def apply_pending(self) -> list[Event]:
+        """Apply the submitted changes now, between ticks, as the next tick would; their events."""
+        out: list[Event] = []
+        self._drain_commands(out)
+        self.events.extend(out)
+        return out
+
     @property
     def finished(self) -> bool:
         """All games played."""

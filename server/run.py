@@ -17,8 +17,8 @@ from sim.params import MatchParams
 
 
 @dataclass(frozen=True, kw_only=True)
-class Run:
-    """Play games headless (as fast as possible unless --realtime-factor is given)."""
+class MatchOptions:
+    """The options of a match, shared by `spikeball run` and `spikeball match`."""
 
     seed: int = 0
     """Seed of the match's random generator."""
@@ -36,19 +36,10 @@ class Run:
     """Standard deviation of the aim error, 0-0.2 [m]."""
     realtime_factor: float = 0.0
     """Pacing (1 = real time); 0 runs as fast as possible; 0-100."""
-    events: Path | None = None
-    """Write every event to this file as JSON lines."""
-    max_sim_time: float = 3600.0
-    """Stop after this much simulated time even if games are unfinished [s]."""
-    quiet: bool = False
-    """No progress lines."""
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
         self.match_config()
-        check_range("max_sim_time", self.max_sim_time, 0.001, 1e7)
-        if self.events is not None and not self.events.parent.is_dir():
-            raise ValueError(f"`events` folder {str(self.events.parent)!r} does not exist")
 
     def match_config(self) -> MatchConfig:
         """The match these options describe (``ValueError`` naming a bad one)."""
@@ -58,6 +49,25 @@ class Run:
             points_to_win=self.points_to_win,
         )  # fmt: skip
         return MatchConfig(seed=self.seed, games=self.games, params=params)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Run(MatchOptions):
+    """Play games headless (as fast as possible unless --realtime-factor is given)."""
+
+    events: Path | None = None
+    """Write every event to this file as JSON lines."""
+    max_sim_time: float = 3600.0
+    """Stop after this much simulated time even if games are unfinished [s]."""
+    quiet: bool = False
+    """No progress lines."""
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        super().check()
+        check_range("max_sim_time", self.max_sim_time, 0.001, 1e7)
+        if self.events is not None and not self.events.parent.is_dir():
+            raise ValueError(f"`events` folder {str(self.events.parent)!r} does not exist")
 
 
 def summarize(match: Match, wall: float) -> dict:

@@ -14,6 +14,7 @@ FORBIDDEN = {
     "control": {"server"},
     "control.ball": {"control.arm", "control.strategy", "control.driver"},
     "control.arm": {"control.ball", "control.strategy", "control.driver"},
+    "server.wire": {"sim", "control", "mujoco", "pinocchio", "server.match", "server.service"},
 }
 """Module prefixes that the modules under each prefix must never import."""
 
@@ -66,6 +67,10 @@ def test_modules_never_import_the_layers_they_must_not_know(prefix):
     for name in inside:
         for imported in _imports(MODULES[name]):
             bad = [p for p in FORBIDDEN[prefix] if _within(imported, p)]
+            if prefix == "server.wire" and _within(imported, "server"):
+                bad += (
+                    [] if _within(imported, "server.wire") or imported == "server" else [imported]
+                )
             assert not bad, f"{name} imports {imported}"
 
 
