@@ -20,8 +20,10 @@ import tyro
 
 from server.bench import Bench, run_bench
 from server.demo import Demo, run_demo
+from server.router import Router, run_router
 from server.run import Run, run_matches
 from server.serve_match import ServeMatch, run_serve_match
+from server.watch import Watch, run_watch
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -51,6 +53,8 @@ def run_model(cmd: Model) -> int:
 Command = (
     Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[ServeMatch, tyro.conf.subcommand("match")]
+    | Annotated[Watch, tyro.conf.subcommand("watch")]
+    | Annotated[Router, tyro.conf.subcommand("router")]
     | Annotated[Model, tyro.conf.subcommand("model")]
     | Annotated[Demo, tyro.conf.subcommand("demo")]
     | Annotated[Bench, tyro.conf.subcommand("bench")]
@@ -59,6 +63,8 @@ Command = (
 RUNNERS: dict[type, Callable[[Any], int]] = {
     Run: run_matches,
     ServeMatch: run_serve_match,
+    Watch: run_watch,
+    Router: run_router,
     Model: run_model,
     Demo: run_demo,
     Bench: run_bench,

@@ -27,6 +27,8 @@ class ServeMatch(MatchOptions):
     """Zenoh endpoints to listen on."""
     connect: tuple[str, ...] = ()
     """Zenoh routers or peers to connect to (e.g. tcp/10.0.0.5:7447)."""
+    mode: str = "peer"
+    """Zenoh mode: peer, or client to go through a router (spikeball router) for everything."""
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
@@ -40,7 +42,7 @@ class ServeMatch(MatchOptions):
         return ServiceConfig(match_id=self.match_id, rate=self.rate, paused=self.paused)
 
     def zenoh_config(self) -> ZenohConfig:
-        return ZenohConfig(mode="peer", listen=self.listen, connect=self.connect)
+        return ZenohConfig(mode=self.mode, listen=self.listen, connect=self.connect)
 
 
 def run_serve_match(cmd: ServeMatch) -> int:

@@ -124,6 +124,7 @@ class MatchService:
         self._pub_state.put(encode_state(
             seq=self.seq, time=frame.time, tick=frame.tick, body_pos=frame.body_pos,
             body_wxyz=frame.body_wxyz, ball_pos=frame.ball_pos, ball_vel=frame.ball_vel,
+            sent=time.time(),
         ))  # fmt: skip
         self.seq += 1
         self._last_state_time = frame.time

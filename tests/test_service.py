@@ -326,3 +326,80 @@ def test_zenoh_wire_package_imports_neither_the_match_nor_the_engines():
                          cwd=Path(__file__).parent.parent)  # fmt: skip
     assert out.returncode == 0 and out.stdout.strip() == "[]", out.stdout + out.stderr
     assert zenoh is not None
+
+
+def test_watch_prints_game_states_events_and_the_pose_rate_as_json_lines(served):
+    _, client = served
+    client.cmd({"op": "resume"})
+    endpoint = client.session.info.links()[0].dst if client.session.info.links() else None
+    port = str(endpoint).rsplit(":", 1)[-1] if endpoint else None
+    assert port
+    out = subprocess.run(
+        [sys.executable, "-m", "server", "watch", "--match-id", client.keys.match_id,
+         "--connect", f"tcp/127.0.0.1:{port}", "--json", "--seconds", "2.5"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    lines = [json.loads(line) for line in out.stdout.splitlines()]
+    kinds = {line["kind"] for line in lines}
+    assert {"game", "rate"} <= kinds
+    rates = [line["state_per_s"].get(client.keys.match_id, 0) for line in lines
+             if line["kind"] == "rate"]  # fmt: skip
+    assert max(rates) > 40
+
+
+def test_two_matches_and_a_subscriber_meet_only_through_a_router():
+    router_port = _free_port()
+    router = subprocess.Popen(
+        [sys.executable, "-m", "server", "router", "--listen", f"tcp/127.0.0.1:{router_port}"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    via = ("--connect", f"tcp/127.0.0.1:{router_port}")
+    ids = (f"ra-{os.getpid()}", f"rb-{os.getpid()}")
+    matches = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "server",
+                "match",
+                "--match-id",
+                match_id,
+                "--listen",
+                *via,
+                "--mode",
+                "client",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )  # fmt: skip
+        for match_id in ids
+    ]
+    session = None
+    try:
+        time.sleep(0.5)
+        session = open_session(
+            ZenohConfig(mode="client", connect=(f"tcp/127.0.0.1:{router_port}",))
+        )
+        seen: dict[str, dict] = {}
+        sub = session.declare_subscriber(
+            "spikeball/*/game",
+            lambda s: seen.__setitem__(str(s.key_expr).split("/")[1], json.loads(s.payload.to_bytes())),
+        )  # fmt: skip
+        deadline = time.monotonic() + 40
+        while set(seen) != set(ids) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert set(seen) == set(ids), f"saw {sorted(seen)}"
+        reply = list(session.get(MatchKeys(ids[0]).cmd, payload='{"op": "pause"}', timeout=5))
+        assert json.loads(reply[0].ok.payload.to_bytes())["game"]["running"] is False
+        time.sleep(1.5)
+        assert seen[ids[0]]["running"] is False and seen[ids[1]]["running"] is True
+        sub.undeclare()
+    finally:
+        if session is not None:
+            session.close()
+        for proc in (*matches, router):
+            proc.send_signal(signal.SIGINT)
+        for proc in (*matches, router):
+            assert proc.wait(timeout=10) == 0, proc.stderr.read() if proc.stderr else ""

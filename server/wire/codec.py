@@ -9,8 +9,9 @@ State message (key ``spikeball/<id>/state``), little-endian::
     8       8        uint64       sequence number (from 0, +1 per message of this match process)
     16      8        float64      sim time [s]
     24      8        uint64       tick (control steps since the match began)
-    32      28 n     float32[n,7] per body: x, y, z [m], qw, qx, qy, qz (world frame)
-    32+28n  24       float32[6]   ball position x, y, z [m], ball velocity x, y, z [m/s]
+    32      8        float64      wall clock when sent: Unix time [s] (for latency measurements)
+    40      28 n     float32[n,7] per body: x, y, z [m], qw, qx, qy, qz (world frame)
+    40+28n  24       float32[6]   ball position x, y, z [m], ball velocity x, y, z [m/s]
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ SCHEMA_VERSION = 1
 """Version of every message's layout; bumped on any incompatible change."""
 
 MAGIC = b"SBST"
-_HEADER = struct.Struct("<4sHHQdQ")
+_HEADER = struct.Struct("<4sHHQdQd")
 MAX_JSON_BYTES = 65536
 """Largest JSON message accepted [bytes]."""
 
@@ -41,6 +42,8 @@ class StateMessage:
     time: float
     """Sim time [s]."""
     tick: int
+    sent: float
+    """Wall clock when sent, Unix time [s]."""
     poses: np.ndarray
     """Per body (x, y, z, qw, qx, qy, qz), shape (n, 7), float32."""
     ball_pos: np.ndarray
@@ -58,23 +61,23 @@ def encode_state(
     body_wxyz: np.ndarray,
     ball_pos: np.ndarray,
     ball_vel: np.ndarray,
+    sent: float,
 ) -> bytes:
-    """The state message of one frame (see the module docstring for the layout)."""
+    """The state message of one frame sent at Unix time `sent` [s] (layout: module docstring)."""
     n = len(body_pos)
     poses = np.empty((n, 7), dtype="<f4")
     poses[:, :3] = body_pos
     poses[:, 3:] = body_wxyz
     ball = np.concatenate([ball_pos, ball_vel]).astype("<f4")
-    return (
-        _HEADER.pack(MAGIC, SCHEMA_VERSION, n, seq, time, tick) + poses.tobytes() + ball.tobytes()
-    )
+    header = _HEADER.pack(MAGIC, SCHEMA_VERSION, n, seq, time, tick, sent)
+    return header + poses.tobytes() + ball.tobytes()
 
 
 def decode_state(data: bytes) -> StateMessage:
     """Read a state message; ``ValueError`` if it is not one of this schema."""
     if len(data) < _HEADER.size or data[:4] != MAGIC:
         raise ValueError(f"not a state message ({len(data)} bytes, magic {data[:4]!r})")
-    magic, schema, n, seq, time, tick = _HEADER.unpack_from(data)
+    magic, schema, n, seq, time, tick, sent = _HEADER.unpack_from(data)
     if schema != SCHEMA_VERSION:
         raise ValueError(f"state schema {schema}, this reader knows {SCHEMA_VERSION}")
     expected = _HEADER.size + 28 * n + 24
@@ -82,7 +85,7 @@ def decode_state(data: bytes) -> StateMessage:
         raise ValueError(f"state message of {len(data)} bytes, {expected} expected for {n} bodies")
     body = np.frombuffer(data, dtype="<f4", offset=_HEADER.size, count=7 * n).reshape(n, 7)
     ball = np.frombuffer(data, dtype="<f4", offset=_HEADER.size + 28 * n, count=6)
-    return StateMessage(schema=schema, seq=seq, time=time, tick=tick, poses=body,
+    return StateMessage(schema=schema, seq=seq, time=time, tick=tick, sent=sent, poses=body,
                         ball_pos=ball[:3], ball_vel=ball[3:])  # fmt: skip
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass
 
 import zenoh
@@ -25,6 +26,8 @@ class ZenohConfig:
     def __post_init__(self) -> None:
         if self.mode not in ("peer", "client", "router"):
             raise ValueError(f"`mode` must be peer, client or router, got {self.mode!r}")
+        if self.mode == "client" and (self.listen or not self.connect):
+            raise ValueError("`mode` client needs --connect endpoints and no --listen")
         for name in ("listen", "connect"):
             for endpoint in getattr(self, name):
                 if not isinstance(endpoint, str) or "/" not in endpoint:
@@ -46,13 +49,22 @@ def build_zenoh_config(cfg: ZenohConfig) -> zenoh.Config:
     return c
 
 
-def open_session(cfg: ZenohConfig) -> zenoh.Session:
-    """Open a session; a taken port or unreachable endpoint is a ``RuntimeError`` saying which."""
-    try:
-        return zenoh.open(build_zenoh_config(cfg))
-    except zenoh.ZError as exc:
-        text = str(exc)
-        where = ", ".join(cfg.listen or cfg.connect) or "no endpoint"
-        if "Address already in use" in text:
-            raise RuntimeError(f"cannot listen on {where}: the port is taken") from None
-        raise RuntimeError(f"cannot open the Zenoh session ({where}): {text}") from None
+def open_session(cfg: ZenohConfig, *, wait: float = 10.0) -> zenoh.Session:
+    """Open a session; a taken port or unreachable endpoint is a ``RuntimeError`` saying which.
+
+    A client whose router is not up yet retries for `wait` [s].
+    """
+    deadline = time.monotonic() + wait
+    while True:
+        try:
+            return zenoh.open(build_zenoh_config(cfg))
+        except zenoh.ZError as exc:
+            text = str(exc).split(" at ")[0]
+            if "Unable to connect" in text and time.monotonic() < deadline:
+                time.sleep(0.2)
+                continue
+            if "Address already in use" in text:
+                where = ", ".join(cfg.listen)
+                raise RuntimeError(f"cannot listen on {where}: the port is taken") from None
+            where = ", ".join(cfg.listen + cfg.connect) or "no endpoint"
+            raise RuntimeError(f"cannot open the Zenoh session ({where}): {text}") from None
