@@ -105,7 +105,10 @@ class MatchService:
         now = time.monotonic()
         if now >= self._state_due and (self._state_dirty or match.time != self._last_state_time):
             self._publish_state()
-            self._state_due = max(self._state_due + 1.0 / self.cfg.rate, now)
+            period = 1.0 / self.cfg.rate
+            self._state_due += period  # A fixed schedule: a late message does not shift the next.
+            if self._state_due < now - period:
+                self._state_due = now + period  # Far behind (a stall): start afresh.
         if self._game_dirty or now >= self._game_due:
             self._publish_game()
 

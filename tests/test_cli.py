@@ -25,7 +25,7 @@ def test_help_lists_every_subcommand_and_every_benchmark():
         assert name in out.stdout
     out = _spikeball("bench", "--help")
     assert out.returncode == 0
-    assert "{physics,bounce,control,strike,history}" in out.stdout
+    assert "{physics,bounce,control,strike,history,zenoh}" in out.stdout
     assert "bench-physics" not in out.stdout
 
 
@@ -96,7 +96,10 @@ def test_model_rejects_an_output_that_is_not_xml(tmp_path, capsys):
             "spikeball run: Error parsing --seed: invalid literal for int()",
         ),
         (["run", "--warp-speed", "9"], "spikeball run: Unrecognized options: --warp-speed"),
-        (["bench", "nope"], "Available subcommands: physics, bounce, control, strike, history"),
+        (
+            ["bench", "nope"],
+            "Available subcommands: physics, bounce, control, strike, history, zenoh",
+        ),
     ],
 )
 def test_every_command_rejects_a_bad_option_in_one_line_with_exit_code_2(args, message):
@@ -179,3 +182,11 @@ def test_run_rejects_out_of_range_values_naming_option_and_range(args, message, 
 def test_run_rejects_an_unknown_option():
     out = _spikeball("run", "--warp-speed", "9")
     assert out.returncode != 0 and "warp-speed" in out.stdout + out.stderr
+
+
+def test_bench_zenoh_measures_a_subscriber_in_another_process_and_ends_with_json():
+    out = _spikeball("bench", "zenoh", "--seconds", "1", timeout=120)
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    assert summary["bench"] == "zenoh" and summary["messages"] > 0 and summary["lost"] >= 0
+    assert 0.0 < summary["publish_share"] < 1.0 and summary["latency_ms_median"] > 0.0

@@ -18,6 +18,8 @@ from server.bench.physics import BenchPhysics as BenchPhysics
 from server.bench.physics import run_bench_physics
 from server.bench.strike import BenchStrike as BenchStrike
 from server.bench.strike import run_bench_strike
+from server.bench.zenoh_stream import BenchZenoh as BenchZenoh
+from server.bench.zenoh_stream import run_bench_zenoh
 
 BenchCommand = (
     Annotated[BenchPhysics, tyro.conf.subcommand("physics")]
@@ -25,6 +27,7 @@ BenchCommand = (
     | Annotated[BenchControl, tyro.conf.subcommand("control")]
     | Annotated[BenchStrike, tyro.conf.subcommand("strike")]
     | Annotated[BenchHistory, tyro.conf.subcommand("history")]
+    | Annotated[BenchZenoh, tyro.conf.subcommand("zenoh")]
 )
 
 _RUNNERS: dict[type, Callable[[Any], int]] = {
@@ -33,6 +36,7 @@ _RUNNERS: dict[type, Callable[[Any], int]] = {
     BenchControl: run_bench_control,
     BenchStrike: run_bench_strike,
     BenchHistory: run_bench_history,
+    BenchZenoh: run_bench_zenoh,
 }
 
 
