@@ -403,3 +403,45 @@ def test_two_matches_and_a_subscriber_meet_only_through_a_router():
             proc.send_signal(signal.SIGINT)
         for proc in (*matches, router):
             assert proc.wait(timeout=10) == 0, proc.stderr.read() if proc.stderr else ""
+
+
+_STUCK = """
+import sys, time, zenoh
+from server.wire import MatchKeys, ZenohConfig, open_session
+keys = MatchKeys(sys.argv[2])
+with open_session(ZenohConfig(connect=(sys.argv[1],))) as s:
+    subs = [s.declare_subscriber(k, zenoh.handlers.FifoChannel(1)) for k in (keys.state, keys.events, keys.game)]
+    print("subscribed", flush=True)
+    time.sleep(3600)  # Never reads: its one-message queues stay full.
+"""
+
+
+def test_a_subscriber_that_stops_reading_never_slows_the_match():
+    port, match_id = _free_port(), f"stuck-{os.getpid()}"
+    proc = _start_match(port, match_id, "--rate", "1000")  # 1.1 MB/s of poses to choke on.
+    client = stuck = None
+    try:
+        client = _connect(proc, port, match_id)
+        stuck = subprocess.Popen(
+            [sys.executable, "-c", _STUCK, f"tcp/127.0.0.1:{port}", match_id],
+            stdout=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        assert stuck.stdout is not None and stuck.stdout.readline().strip() == "subscribed"
+        time.sleep(4.0)
+        wall0, game0 = time.monotonic(), client.game()["time"]
+        with client.lock:
+            start = len(client.states)
+        time.sleep(4.0)
+        wall, sim = time.monotonic() - wall0, client.game()["time"] - game0
+        with client.lock:
+            received = len(client.states) - start
+        assert sim / wall > 0.9, f"the match slowed to {sim / wall:.2f}x real time"
+        assert received / wall > 500, f"{received / wall:.1f} state messages/s"
+        assert stuck.poll() is None
+    finally:
+        for p in (stuck, proc):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait(timeout=10)
+        if client is not None:
+            client.close()
