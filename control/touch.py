@@ -8,6 +8,7 @@ strategy (`control.strategy`) decides who should try, with what intent, and when
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import mujoco
@@ -150,7 +151,15 @@ class TouchPlanner:
         )  # fmt: skip
         return target, T
 
-    def plan_touch(
+    def plan_touch(self, obs: Observation, eligible, intent: Intent, rest, rng,
+                   **kwargs) -> PlannedTouch | None:  # fmt: skip
+        """`plan_touch_steps` run to the end: the touch, or ``None``."""
+        for step in self.plan_touch_steps(obs, eligible, intent, rest, rng, **kwargs):
+            if step is not None:
+                return step
+        return None
+
+    def plan_touch_steps(
         self,
         obs: Observation,
         eligible,
@@ -160,9 +169,14 @@ class TouchPlanner:
         feed: int | None = None,
         path=None,
         not_before: float | None = None,
-    ) -> PlannedTouch | None:
+    ) -> Iterator[PlannedTouch | None]:
         """The touch of the first of `eligible` to reach the ball (no earlier than `not_before`
-        [s], e.g. the net contact an opponent must wait for), or ``None``."""
+        [s], e.g. the net contact an opponent must wait for), planned step by step.
+
+        Yields ``None`` after each arm plan that failed (the expensive step, ~10 ms) and the
+        `PlannedTouch` when one works; ends without one when nothing works. A caller may run one
+        step per tick, so that planning never holds a tick for long.
+        """
         path = path or self.predict(obs)
         now = obs.time if not_before is None else max(obs.time, not_before)
         paddles = [
@@ -179,18 +193,18 @@ class TouchPlanner:
             self.failures[f"{intent.value}: no intercept ({path.end})"] += 1
         for _, robot, icpt in order:
             for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
-                touch = self._try_strikes(
+                for step in self._try_strikes(
                     obs, path, paddles, robot, icpt, choice, rest, rng, feed, now
-                )
-                if touch is not None:
-                    return touch
-        return None
+                ):
+                    yield step
+                    if step is not None:
+                        return
 
     def _try_strikes(
         self, obs, path, paddles, robot, icpt, intent: Intent, rest, rng, feed, earliest: float
-    ) -> PlannedTouch | None:
+    ) -> Iterator[PlannedTouch | None]:
         """`robot`'s strike with `intent` no earlier than `earliest` [s], trying delays and flight
-        times; ``None`` if none works."""
+        times: ``None`` after each failed arm plan, then the touch if one works."""
         now = obs.time
         if intent != _PASS:
             rest = ()  # A spike ends the possession's plan.
@@ -217,7 +231,8 @@ class TouchPlanner:
             )  # fmt: skip
             if isinstance(plan, PlanFailure):
                 self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
+                yield None
                 continue
-            return PlannedTouch(robot=robot, intent=intent, rest=tuple(rest), plan=plan,
-                                strike=strike)  # fmt: skip
-        return None
+            yield PlannedTouch(robot=robot, intent=intent, rest=tuple(rest), plan=plan,
+                               strike=strike)  # fmt: skip
+            return
