@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -23,7 +24,7 @@ import numpy as np
 from control.arm.joint_plan import JointPlan
 from control.kinematics import ArenaKinematics
 from control.strategy_config import StrategyConfig
-from control.touch import TouchPlanner
+from control.touch import PlannedTouch, TouchPlanner
 from sim import ROBOT_TEAM, ArenaConfig, ContactKind
 from sim.constants import other_team, partner, team_robots
 from sim.contacts import ContactEvent
@@ -73,6 +74,7 @@ class Strategy:
         """How touches are made (prediction, intercept, aim, strike, arm plan)."""
         self.params = MatchParams()
         self.state = StrategyState(plans=self.touch.hold_all(obs))
+        self._pending: _Pending | None = None
 
     @property
     def plans(self) -> tuple[JointPlan, ...]:
@@ -99,6 +101,27 @@ class Strategy:
 
     def restore(self, state: StrategyState) -> None:
         self.state = state
+        self._pending = None
+
+    @property
+    def busy(self) -> bool:
+        """A touch is being planned (one step per tick: see `continue_planning`); snapshots taken
+        now would miss that work, so keyframes wait until it is done."""
+        return self._pending is not None
+
+    def continue_planning(self, obs: Observation) -> list[AttemptEvent]:
+        """One more step of the touch being planned (at most one arm plan, ~10 ms): its attempt
+        once it is planned, ``[]`` while it is not (or when nothing works)."""
+        pending = self._pending
+        if pending is None:
+            return []
+        step = next(pending.steps, _DONE)
+        if step is None:
+            return []
+        self._pending = None
+        if isinstance(step, PlannedTouch):
+            return self._commit(obs, step, pending.decided_at)
+        return self._abandon(obs) if pending.abandon else []
 
     # --- decisions ----------------------------------------------------------------------------
     def begin_serve(
@@ -106,11 +129,13 @@ class Strategy:
     ) -> list[AttemptEvent]:
         """Plan the serve of the ball just tossed; the others get ready."""
         self.state = StrategyState(plans=self.touch.hold_all(obs), planned_at=obs.time)
+        self._pending = None
         return self._plan_touch(obs, [referee.server], _SERVE, (), rng, feed=referee.receiver)
 
     def end_rally(self, obs: Observation) -> None:
         """Everybody back to the ready pose."""
         self.state = StrategyState(plans=self.touch.hold_all(obs), planned_at=obs.time)
+        self._pending = None
 
     def replan(
         self, obs: Observation, referee: RefereeState, rng: np.random.Generator
@@ -142,14 +167,14 @@ class Strategy:
                 self.failures["replan: the ball no longer reaches the net"] += 1
                 return self._abandon(obs)
             not_before = nets[0]
-        events = self._plan_touch(obs, [state.striker], state.strike_intent, state.intents, rng,
-                                  feed=feed, path=path, not_before=not_before)  # fmt: skip
-        return events or self._abandon(obs)
+        return self._plan_touch(obs, [state.striker], state.strike_intent, state.intents, rng,
+                                feed=feed, path=path, not_before=not_before, abandon=True)  # fmt: skip
 
     def _abandon(self, obs: Observation) -> list[AttemptEvent]:
         """The planned strike cannot happen any more: everybody back to the ready pose."""
         self.state = StrategyState(plans=self.touch.hold_all(obs), planned_at=obs.time,
                                    hitter=self.state.hitter)  # fmt: skip
+        self._pending = None
         return []
 
     def update(
@@ -222,22 +247,43 @@ class Strategy:
         return self._plan_touch(obs, eligible, intents[0], intents[1:], rng)
 
     # --- helpers ------------------------------------------------------------------------------
-    def _plan_touch(self, obs: Observation, eligible, intent: Intent, rest, rng,
-                    **kwargs) -> list[AttemptEvent]:  # fmt: skip
-        """Plan the touch (`TouchPlanner.plan_touch`); commit it: the arm's plan, the attempt."""
-        touch = self.touch.plan_touch(obs, eligible, intent, rest, rng, **kwargs)
-        if touch is None:
-            return []
+    def _plan_touch(self, obs: Observation, eligible, intent: Intent, rest, rng, *,
+                    abandon: bool = False, **kwargs) -> list[AttemptEvent]:  # fmt: skip
+        """Start planning the touch (`TouchPlanner.plan_touch_steps`, replacing any being
+        planned) and take its first step now. `abandon`: if nothing works, drop the current plan."""
+        steps = self.touch.plan_touch_steps(obs, eligible, intent, rest, rng, **kwargs)
+        self._pending = _Pending(steps=steps, decided_at=obs.time, abandon=abandon)
+        return self.continue_planning(obs)
+
+    def _commit(
+        self, obs: Observation, touch: PlannedTouch, decided_at: float
+    ) -> list[AttemptEvent]:
+        """The arm follows the touch's plan; the attempt is emitted (at the time it is sent)."""
         now, strike = obs.time, touch.strike
         plans = list(self.state.plans)
         plans[touch.robot] = touch.plan
         self.state = replace(self.state, plans=tuple(plans), intents=touch.rest,
-                             striker=touch.robot, strike_intent=touch.intent, planned_at=now,
-                             t_hit=float(strike.t_hit), ball_at_hit=strike.ball_pos.copy())  # fmt: skip
+                             striker=touch.robot, strike_intent=touch.intent,
+                             planned_at=decided_at, t_hit=float(strike.t_hit),
+                             ball_at_hit=strike.ball_pos.copy())  # fmt: skip
         return [AttemptEvent(
             time=now, robot=touch.robot, intent=touch.intent, t_hit=float(strike.t_hit),
             intercept=_vec3(strike.ball_pos), target=_vec3(strike.target),
         )]  # fmt: skip
+
+
+@dataclass(eq=False)
+class _Pending:
+    """A touch being planned, one step per tick."""
+
+    steps: Iterator[PlannedTouch | None]
+    decided_at: float
+    """Sim time of the decision [s]."""
+    abandon: bool
+    """Drop the current plan if nothing works."""
+
+
+_DONE = object()
 
 
 def _vec3(v) -> tuple[float, float, float]:

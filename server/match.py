@@ -113,7 +113,7 @@ class Match:
         if self.finished:
             return out
         now = self.physics.time
-        if self.history.due(now):
+        if self.history.due(now) and not self.strategy.busy:
             snap = self.snapshot()
             self.history.update(
                 Keyframe(tick=self.tick_count, time=now, payload=snap, nbytes=snap.nbytes)
@@ -138,8 +138,11 @@ class Match:
             if game_events and self.referee.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
                 self._after_point(now, out)
             elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS):
-                self._decide(out, self.strategy.update, self.physics.observe(), result.events,
-                             self.referee, self.rng)  # fmt: skip
+                obs = self.physics.observe()
+                if self.strategy.busy:  # One more step of the touch being planned.
+                    self._decide(out, self.strategy.continue_planning, obs)
+                self._decide(out, self.strategy.update, obs, result.events, self.referee,
+                             self.rng)  # fmt: skip
         self.events.extend(out)
         if self._publish is not None:
             try:

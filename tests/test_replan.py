@@ -33,9 +33,10 @@ def test_gravity_switched_off_mid_flight_replans_and_the_next_touch_succeeds(mon
     match.set_param("gravity", False)
     events, result = _play_until_result(match, 0)
     change = next(i for i, e in enumerate(events) if isinstance(e, ParamChangeEvent))
-    replanned = events[change + 1]
-    assert isinstance(replanned, AttemptEvent) and replanned.robot == 0
-    assert replanned.time == events[change].time  # In the same tick as the change.
+    replanned = next(e for e in events[change:] if isinstance(e, AttemptEvent))
+    assert replanned.robot == 0
+    # Planned from the tick of the change, one arm plan per tick: sent within a few ticks.
+    assert 0.0 <= replanned.time - events[change].time <= 0.02
     assert replanned.t_hit != old.t_hit
     assert result.touched and result.success
 
