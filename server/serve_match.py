@@ -6,6 +6,8 @@ import signal
 import sys
 from dataclasses import dataclass
 
+import tyro
+
 from server.run import MatchOptions
 from server.wire.keys import MatchKeys
 from server.wire.session import DEFAULT_ENDPOINT, ZenohConfig, open_session
@@ -25,7 +27,7 @@ class ServeMatch(MatchOptions):
     """Pose stream rate [Hz]."""
     listen: tuple[str, ...] = (DEFAULT_ENDPOINT,)
     """Zenoh endpoints to listen on."""
-    connect: tuple[str, ...] = ()
+    connect: tyro.conf.UseAppendAction[tuple[str, ...]] = ()
     """Zenoh routers or peers to connect to (e.g. tcp/10.0.0.5:7447)."""
     mode: str = "peer"
     """Zenoh mode: peer, or client to go through a router (spikeball router) for everything."""

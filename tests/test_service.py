@@ -445,3 +445,27 @@ def test_a_subscriber_that_stops_reading_never_slows_the_match():
                 p.wait(timeout=10)
         if client is not None:
             client.close()
+
+
+def test_a_finished_match_keeps_answering_and_start_begins_a_new_one():
+    port, match_id = _free_port(), f"over-{os.getpid()}"
+    proc = _start_match(port, match_id, "--points-to-win", "1", "--realtime-factor", "0",
+                        "--seed", "4")  # fmt: skip
+    client = None
+    try:
+        client = _connect(proc, port, match_id)
+        client.wait(lambda: client.game()["finished"], timeout=60)
+        over = client.game()
+        assert over["running"] is False and max(over["score"]) >= 2
+        time.sleep(0.3)
+        assert client.game()["time"] == over["time"]  # Over: sim time stands still.
+        started = client.cmd({"op": "start"})["game"]
+        assert started["finished"] is False and started["seed"] == 5 and started["running"]
+        assert started["time"] < over["time"]
+        reset = client.cmd({"op": "reset", "seed": 9})["game"]
+        assert reset["seed"] == 9 and reset["score"] == [0, 0]
+    finally:
+        if client is not None:
+            client.close()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=10)
