@@ -75,6 +75,8 @@ class Strategy:
         self.params = MatchParams()
         self.state = StrategyState(plans=self.touch.hold_all(obs))
         self._pending: _Pending | None = None
+        self.steps = 0
+        """Planning steps taken so far (the match runs at most one per tick)."""
 
     @property
     def plans(self) -> tuple[JointPlan, ...]:
@@ -115,6 +117,7 @@ class Strategy:
         pending = self._pending
         if pending is None:
             return []
+        self.steps += 1
         step = next(pending.steps, _DONE)
         if step is None:
             return []

@@ -173,8 +173,8 @@ class TouchPlanner:
         """The touch of the first of `eligible` to reach the ball (no earlier than `not_before`
         [s], e.g. the net contact an opponent must wait for), planned step by step.
 
-        Yields ``None`` after each arm plan that failed (the expensive step, ~10 ms) and the
-        `PlannedTouch` when one works; ends without one when nothing works. A caller may run one
+        Yields ``None`` once the target is chosen and after each arm plan that failed (the
+        expensive steps, ~10 ms each) and the `PlannedTouch` when one works; ends without one when nothing works. A caller may run one
         step per tick, so that planning never holds a tick for long.
         """
         path = path or self.predict(obs)
@@ -209,6 +209,7 @@ class TouchPlanner:
         if intent != _PASS:
             rest = ()  # A spike ends the possession's plan.
         target, T = self._target(obs, intent, robot, icpt.pos, rng, feed)
+        yield None  # The target is chosen; the arm plans come in the next steps.
         q, dq = obs.arm_q[robot].copy(), obs.arm_dq[robot].copy()
         delays = self.cfg.strike_delays
         if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.

@@ -109,6 +109,7 @@ class Match:
         -> referee -> hit-success bookkeeping -> strategy decisions -> publish.
         """
         out: list[Event] = []
+        steps = self.strategy.steps
         self._drain_commands(out)
         if self.finished:
             return out
@@ -139,10 +140,11 @@ class Match:
                 self._after_point(now, out)
             elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS):
                 obs = self.physics.observe()
-                if self.strategy.busy:  # One more step of the touch being planned.
-                    self._decide(out, self.strategy.continue_planning, obs)
                 self._decide(out, self.strategy.update, obs, result.events, self.referee,
                              self.rng)  # fmt: skip
+                if self.strategy.busy and self.strategy.steps == steps:
+                    # One more step of the touch being planned (one per tick at most).
+                    self._decide(out, self.strategy.continue_planning, obs)
         self.events.extend(out)
         if self._publish is not None:
             try:
