@@ -17,10 +17,11 @@ import numpy as np
 from control.arm.joint_plan import JointPlan
 from control.arm.planner import ArmPlanner, PlanFailure
 from control.ball.aim import compute_best_feed_target, compute_pass_target, compute_spike_target
-from control.ball.flight import FlightPath, build_flight_config, compute_flight
+from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import identify_impact_model
 from control.ball.intercept import ArmTiming, build_hitting_zones, compute_intercept
 from control.ball.net_replay import ContactReplay
+from control.ball.path import FlightPath
 from control.ball.strike import NoStrike, StrikeState, compute_strike
 from control.kinematics import ArenaKinematics
 from control.strategy_config import StrategyConfig

@@ -5,7 +5,6 @@ from control.ball.aim import compute_best_feed_target as compute_best_feed_targe
 from control.ball.aim import compute_pass_target as compute_pass_target
 from control.ball.aim import compute_spike_target as compute_spike_target
 from control.ball.flight import FlightConfig as FlightConfig
-from control.ball.flight import FlightPath as FlightPath
 from control.ball.flight import build_flight_config as build_flight_config
 from control.ball.flight import compute_flight as compute_flight
 from control.ball.impact import ImpactModel as ImpactModel
@@ -16,6 +15,7 @@ from control.ball.intercept import Intercept as Intercept
 from control.ball.intercept import build_hitting_zones as build_hitting_zones
 from control.ball.intercept import compute_intercept as compute_intercept
 from control.ball.net_replay import ContactReplay as ContactReplay
+from control.ball.path import FlightPath as FlightPath
 from control.ball.strike import NoStrike as NoStrike
 from control.ball.strike import StrikeLimits as StrikeLimits
 from control.ball.strike import StrikeState as StrikeState

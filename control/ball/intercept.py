@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.ball.flight import Arc, FlightPath
+from control.ball.path import Arc, FlightPath
 
 Interval = tuple[float, float]
 

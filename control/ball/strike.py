@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.ball.flight import FlightConfig, FlightPath, compute_near_set
+from control.ball.flight import FlightConfig, compute_near_set
 from control.ball.impact import ImpactModel
 from control.ball.intercept import ArmTiming, HittingZone, compute_path_windows
 from control.ball.mirror import (
@@ -24,6 +24,7 @@ from control.ball.mirror import (
     compute_min_speed_time,
     compute_mirror_law,
 )
+from control.ball.path import FlightPath
 
 
 @dataclass(frozen=True, kw_only=True)
