@@ -6,7 +6,7 @@ from control.arm.osc import NonFiniteControl as NonFiniteControl
 from control.arm.osc import OperationalSpaceController as OperationalSpaceController
 from control.arm.osc import OscConfig as OscConfig
 from control.arm.paddle_targets import PaddleTargets as PaddleTargets
-from control.arm.planner import ArmPlanConfig as ArmPlanConfig
+from control.arm.plan_config import ArmPlanConfig as ArmPlanConfig
 from control.arm.planner import ArmPlanner as ArmPlanner
 from control.arm.planner import PlanFailure as PlanFailure
 from control.arm.tracker import PaddleTracker as PaddleTracker

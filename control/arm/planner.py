@@ -2,9 +2,10 @@
 
 A strike (`ArmPlanner.plan_strike`) is planned in four steps:
 
-1. Strike pose: inverse kinematics of the face centre and normal (`control.arm.ik`), roll free, from
-   several seeds and on either side of the disk (both faces are the same geom); candidates are
-   ranked by the time their joint travel takes at the speed limits.
+1. Strike pose (`control.arm.strike_pose`): inverse kinematics of the face centre and normal
+   (`control.arm.ik`), roll free, from several seeds and on either side of the disk (both faces
+   are the same geom); candidates are ranked by the time their joint travel takes at the speed
+   limits.
 2. Joint velocity at contact: ``dq = dq_r + J_W^+ ([s n; 0] - J dq_r)`` with the speed-weighted
    pseudo-inverse ``J_W^+ = W^-1 J^T (J W^-1 J^T)^-1``, ``W = diag(1/v_max^2)``, and ``dq_r`` the
    mean approach velocity (the one free direction of the 7-joint arm is spent on matching it).
@@ -20,11 +21,11 @@ A strike (`ArmPlanner.plan_strike`) is planned in four steps:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from control.arm.ik import IkConfig, compute_contact_velocities, compute_pose_ik, compute_seeds
+from control.arm.ik import compute_contact_velocities
 from control.arm.joint_plan import (
     JointPlan,
     build_joint_plan,
@@ -33,68 +34,10 @@ from control.arm.joint_plan import (
     compute_ramp_pieces,
     compute_ramp_profile,
 )
+from control.arm.plan_config import ArmPlanConfig
+from control.arm.strike_pose import compute_strike_poses
 from control.kinematics import NQ, ArenaKinematics
-from sim.config import PaddleConfig
 from sim.constants import check_robot
-
-_ACC = (45.0, 22.5, 30.0, 37.5, 45.0, 60.0, 60.0)
-
-
-@dataclass(frozen=True, kw_only=True)
-class ArmPlanConfig:
-    """Margins, budgets and durations of the joint-space planner."""
-
-    ik: IkConfig = field(default_factory=IkConfig)
-    """Inverse kinematics of the strike pose."""
-    two_sided: bool = True
-    """Strike with either face of the disk (the same geom), whichever needs less travel."""
-    paddle_thickness: float = PaddleConfig().thickness
-    """Disk thickness, to place the back face [m] (`sim.PaddleConfig.thickness`)."""
-    max_pos_residual: float = 2e-3
-    """Largest inverse-kinematics position error of an accepted strike pose [m]."""
-    max_angle_residual: float = 0.02
-    """Largest inverse-kinematics normal error of an accepted strike pose [rad]."""
-    max_vel_residual: float = 0.02
-    """Largest error of the contact joint velocity's paddle twist [m/s, rad/s]."""
-    max_tilt_rate: float = 2.0
-    """Largest angular velocity of the face normal at contact [rad/s], used only when the
-    joint speeds need it (the normal turns ~0.3 deg in a 3 ms contact at 2 rad/s). The spin
-    about the normal is always free: it does not move the face centre."""
-    speed_margin: float = 0.9
-    """Planned joint speeds stay below this fraction of the speed limits."""
-    acc_limits: tuple[float, ...] = _ACC
-    """Joint acceleration budget of strikes, joints 1-7 [rad/s^2]: three times the Panda
-    datasheet's; the torque check (inverse dynamics) is what bounds the arm."""
-    torque_margin: float = 0.85
-    """Inverse-dynamics torques stay below this fraction of the torque limits (the rest is
-    left to feedback)."""
-    limit_margin: float = 0.05
-    """The plan stays this far inside the joint position limits [rad]."""
-    min_lead_time: float = 0.1
-    """Shortest time from now to contact [s]."""
-    follow_min: float = 0.15
-    """Shortest follow-through (deceleration after contact) [s]."""
-    follow_max: float = 0.5
-    """Longest follow-through [s]."""
-    follow_acc_fraction: float = 0.6
-    """Fraction of the acceleration budget used to decelerate after contact."""
-    move_speed_fraction: float = 0.6
-    """Fraction of the speed limits used by moves (return to ready, anticipation)."""
-    move_acc_fraction: float = 0.4
-    """Fraction of the acceleration budget used by moves."""
-    min_move_time: float = 0.2
-    """Shortest move [s]."""
-    check_dt: float = 0.02
-    """Spacing of the limit checks along a plan [s]."""
-    max_candidates: int = 3
-    """Strike poses (best first) tried before giving up."""
-
-    def __post_init__(self) -> None:
-        if len(self.acc_limits) != NQ or not all(a > 0 for a in self.acc_limits):
-            raise ValueError(f"`acc_limits` must be {NQ} values > 0, got {self.acc_limits!r}")
-        for name in ("speed_margin", "torque_margin", "follow_acc_fraction"):
-            if not 0 < getattr(self, name) <= 1:
-                raise ValueError(f"`{name}` must be in (0, 1], got {getattr(self, name)!r}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -120,22 +63,6 @@ def _scalar(name: str, value) -> float:
     return float(value)
 
 
-@dataclass(frozen=True, kw_only=True, eq=False)
-class StrikePose:
-    """One inverse-kinematics solution for a strike."""
-
-    travel: float
-    """Time to reach it from the reference joints at the speed limits [s]."""
-    q: np.ndarray
-    """Joint positions, shape (7,) [rad]."""
-    side: float
-    """+1 when the front face strikes, -1 the back face."""
-    residual: float
-    """``sqrt(|dp|^2 + (angle_weight angle)^2)`` of the solution [m]."""
-    converged: bool
-    """Within the residual tolerances."""
-
-
 class ArmPlanner:
     """Plans strikes and moves of the four arms in joint space (see the module docstring)."""
 
@@ -149,25 +76,6 @@ class ArmPlanner:
         self._w_inv = kin.speed_limits**2
 
     # --- inverse kinematics ------------------------------------------------------------------
-    def _solve_poses(self, robot: int, face_pos, normal, q_ref) -> list[StrikePose]:
-        """Strike poses from every seed and face; converged first, then by travel time."""
-        cfg, kin = self.cfg, self.kin
-        out: list[StrikePose] = []
-        for side in (1.0, -1.0) if cfg.two_sided else (1.0,):
-            pos = face_pos if side > 0 else face_pos - cfg.paddle_thickness * normal
-            for seed in compute_seeds(kin, robot, pos, q_ref)[:2]:
-                q, pos_err, angle = compute_pose_ik(
-                    kin, robot, pos, side * normal, seed, q_ref=q_ref, cfg=cfg.ik
-                )
-                ok = pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual
-                if all(np.abs(q - other.q).max() > 1e-3 for other in out):
-                    travel = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
-                    residual = math.hypot(pos_err, cfg.ik.angle_weight * angle)
-                    out.append(StrikePose(travel=travel, q=q, side=side, residual=residual,
-                                          converged=ok))  # fmt: skip
-        out.sort(key=lambda c: (not c.converged, c.travel if c.converged else c.residual))
-        return out
-
     def compute_ik(self, robot: int, face_pos, normal, q_seed) -> tuple[np.ndarray, float]:
         """Joints (7,) [rad] putting `robot`'s face centre at `face_pos` [m] with normal `normal`.
 
@@ -177,7 +85,8 @@ class ArmPlanner:
         """
         check_robot(robot)
         face_pos, normal = _vector("face_pos", face_pos, 3), self._unit(normal)
-        best = self._solve_poses(robot, face_pos, normal, _vector("q_seed", q_seed, NQ))[0]
+        q_ref = _vector("q_seed", q_seed, NQ)
+        best = compute_strike_poses(self.kin, robot, face_pos, normal, q_ref, cfg=self.cfg)[0]
         return best.q, best.residual
 
     @staticmethod
@@ -227,7 +136,8 @@ class ArmPlanner:
             return PlanFailure(
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
-        poses = [p for p in self._solve_poses(robot, face_pos, normal, q0) if p.converged]
+        poses = compute_strike_poses(kin, robot, face_pos, normal, q0, cfg=cfg)
+        poses = [p for p in poses if p.converged]
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
