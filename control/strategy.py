@@ -31,7 +31,7 @@ from sim.contacts import ContactEvent
 from sim.events import AttemptEvent, Intent
 from sim.params import MatchParams
 from sim.physics import Observation
-from sim.referee import Phase, RefereeState
+from sim.referee_state import Phase, RefereeState
 
 _SPIKE, _PASS, _SERVE = Intent.SPIKE, Intent.PASS, Intent.SERVE
 

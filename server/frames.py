@@ -11,7 +11,7 @@ import numpy as np
 from sim.constants import Team
 from sim.params import MatchParams
 from sim.physics import Physics
-from sim.referee import RefereeState
+from sim.referee_state import RefereeState
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:

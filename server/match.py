@@ -24,14 +24,8 @@ from sim.events import AttemptEvent, Event, ParamChangeEvent, RallyVoidedEvent
 from sim.history import History, Keyframe
 from sim.params import compute_param_change
 from sim.physics import PhysicsSnapshot, StepResult
-from sim.referee import (
-    Phase,
-    RefereeState,
-    begin_serve,
-    build_referee,
-    update_referee,
-    void_rally,
-)
+from sim.referee import begin_serve, build_referee, update_referee, void_rally
+from sim.referee_state import Phase, RefereeState
 
 log = logging.getLogger(__name__)
 

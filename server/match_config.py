@@ -12,7 +12,7 @@ from sim import ArenaConfig
 from sim.config import check_count
 from sim.params import MatchParams
 from sim.physics import PhysicsSnapshot
-from sim.referee import RefereeConfig, RefereeState
+from sim.referee_state import RefereeConfig, RefereeState
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -9,15 +9,8 @@ from hypothesis import strategies as st
 from sim.constants import ROBOT_TEAM, Team, other_team
 from sim.contacts import ContactEvent
 from sim.events import ContactKind, Event
-from sim.referee import (
-    Phase,
-    RefereeConfig,
-    RefereeState,
-    begin_serve,
-    build_referee,
-    update_referee,
-    void_rally,
-)
+from sim.referee import begin_serve, build_referee, update_referee, void_rally
+from sim.referee_state import Phase, RefereeConfig, RefereeState
 
 NET, RIM, PADDLE, ROBOT, GROUND = (
     ContactKind.NET,
