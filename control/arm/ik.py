@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.kinematics import NQ, ArenaKinematics, solve_linear
+from control.kinematics import NQ, ArenaKinematics
+from control.linalg import solve_linear
 
 
 @dataclass(frozen=True, kw_only=True)

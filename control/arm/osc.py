@@ -32,7 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from control.arm.paddle_targets import PaddleTargets
-from control.kinematics import NQ, ArenaKinematics, solve_linear
+from control.kinematics import NQ, ArenaKinematics
+from control.linalg import solve_linear
 from sim import NUM_ROBOTS, Physics
 
 

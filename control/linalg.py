@@ -1,0 +1,26 @@
+"""Linear solves in numpy for the control hot path: numpy's batched solver without its checks."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+
+def _solve_checked(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """`solve_linear` through the public API (when numpy's private gufunc is not there)."""
+    x = np.linalg.solve(a, b[..., None])[..., 0]
+    if out is None:
+        return x
+    out[...] = x
+    return out
+
+
+# solve_linear(a, b, out=None): x with ``a x = b`` for stacks of square matrices a (..., m, m) and
+# vectors b (..., m). The gufunc behind np.linalg.solve, without its ~3 us of Python checks per
+# call; a singular `a` gives NaN (and a RuntimeWarning) instead of LinAlgError.
+solve_linear: Callable[..., np.ndarray]
+try:
+    from numpy.linalg._umath_linalg import solve1 as solve_linear
+except ImportError:  # pragma: no cover - numpy layout change
+    solve_linear = _solve_checked
