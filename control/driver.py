@@ -20,7 +20,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from control.arm.joint_plan import JointPlan
-from control.arm.osc import OperationalSpaceController, OscConfig
+from control.arm.osc import OperationalSpaceController
+from control.arm.osc_config import OscConfig
 from control.arm.tracker import PaddleTracker
 from control.kinematics import ArenaKinematics
 from sim import Physics
