@@ -23,6 +23,7 @@ from server.demo import Demo, run_demo
 from server.router import Router, run_router
 from server.run import Run, run_matches
 from server.serve_match import ServeMatch, run_serve_match
+from server.viewer.app import View, run_view
 from server.watch import Watch, run_watch
 
 
@@ -53,6 +54,7 @@ def run_model(cmd: Model) -> int:
 Command = (
     Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[ServeMatch, tyro.conf.subcommand("match")]
+    | Annotated[View, tyro.conf.subcommand("view")]
     | Annotated[Watch, tyro.conf.subcommand("watch")]
     | Annotated[Router, tyro.conf.subcommand("router")]
     | Annotated[Model, tyro.conf.subcommand("model")]
@@ -63,6 +65,7 @@ Command = (
 RUNNERS: dict[type, Callable[[Any], int]] = {
     Run: run_matches,
     ServeMatch: run_serve_match,
+    View: run_view,
     Watch: run_watch,
     Router: run_router,
     Model: run_model,

@@ -15,6 +15,7 @@ FORBIDDEN = {
     "control.ball": {"control.arm", "control.strategy", "control.driver"},
     "control.arm": {"control.ball", "control.strategy", "control.driver"},
     "server.wire": {"sim", "control", "mujoco", "pinocchio", "server.match", "server.service"},
+    "server.viewer": {"sim", "control", "mujoco", "pinocchio", "server.match", "server.service"},
 }
 """Module prefixes that the modules under each prefix must never import."""
 

@@ -1,0 +1,1 @@
+"""The browser viewer (viser), in its own process; it knows only `server.wire`."""
