@@ -22,6 +22,7 @@ from server.bench import Bench, run_bench
 from server.demo import Demo, run_demo
 from server.router import Router, run_router
 from server.run import Run, run_matches
+from server.serve import Serve, run_serve
 from server.serve_match import ServeMatch, run_serve_match
 from server.viewer.app import View, run_view
 from server.watch import Watch, run_watch
@@ -53,6 +54,7 @@ def run_model(cmd: Model) -> int:
 
 Command = (
     Annotated[Run, tyro.conf.subcommand("run")]
+    | Annotated[Serve, tyro.conf.subcommand("serve")]
     | Annotated[ServeMatch, tyro.conf.subcommand("match")]
     | Annotated[View, tyro.conf.subcommand("view")]
     | Annotated[Watch, tyro.conf.subcommand("watch")]
@@ -64,6 +66,7 @@ Command = (
 
 RUNNERS: dict[type, Callable[[Any], int]] = {
     Run: run_matches,
+    Serve: run_serve,
     ServeMatch: run_serve_match,
     View: run_view,
     Watch: run_watch,

@@ -64,3 +64,52 @@ def test_view_refuses_a_taken_port_in_one_line():
         .splitlines()[-1]
         .startswith(f"spikeball view: cannot serve on 127.0.0.1:{port}")
     )
+
+
+def _assert_nobody_listens(port: int) -> None:
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # TIME_WAIT is fine.
+        s.bind(("127.0.0.1", port))
+
+
+def _serve(zport: int, wport: int, match_id: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "server", "serve", "--listen", f"tcp/127.0.0.1:{zport}",
+         "--match-id", match_id, "--port", str(wport)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+
+
+def test_serve_starts_a_match_and_a_viewer_prints_the_url_and_stops_both():
+    zport, wport, match_id = _free_port(), _free_port(), f"serve-{os.getpid()}"
+    serve = _serve(zport, wport, match_id)
+    try:
+        assert serve.stdout is not None
+        line = serve.stdout.readline().strip()
+        assert line == f"open http://127.0.0.1:{wport}", (
+            serve.stderr.read() if serve.poll() is not None and serve.stderr else line
+        )
+        with urllib.request.urlopen(f"http://127.0.0.1:{wport}", timeout=10) as page:
+            assert page.status == 200
+        start = time.monotonic()
+        serve.send_signal(signal.SIGINT)
+        assert serve.wait(timeout=20) == 0
+        assert time.monotonic() - start < 10
+        for port in (wport, zport):  # Both children are gone: nobody listens there any more.
+            _assert_nobody_listens(port)
+    finally:
+        if serve.poll() is None:
+            serve.kill()
+
+
+def test_serve_stops_the_match_when_the_viewer_cannot_start_and_says_which():
+    zport, match_id = _free_port(), f"serve-taken-{os.getpid()}"
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        serve = _serve(zport, taken.getsockname()[1], match_id)
+        _, err = serve.communicate(timeout=60)
+    assert serve.returncode == 1
+    assert "cannot serve on 127.0.0.1" in err
+    assert "the viewer process ended (exit 2); stopping the match" in err
+    _assert_nobody_listens(zport)  # The match is gone too.

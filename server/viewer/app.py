@@ -71,7 +71,7 @@ class Viewer:
         self.game: dict | None = None
         self.log: collections.deque[str] = collections.deque(maxlen=14)
         self.frames = 0
-        scene = json.loads(self._get(keys.scene, timeout=10.0))
+        scene = json.loads(self._wait_for(keys.scene, seconds=60.0))
         self.arena = ArenaScene(server, scene, lambda name: self._get(keys.mesh(name)))
         self._build_gui()
         self._subs = [
@@ -94,6 +94,18 @@ class Viewer:
             error = reply.err
             raise RuntimeError(error.payload.to_string() if error is not None else "error")
         raise RuntimeError(f"no match answers on {key}")
+
+    def _wait_for(self, key: str, seconds: float) -> bytes:
+        """The reply of `key`, waiting up to `seconds` [s] for a match to answer (it may still be
+        starting)."""
+        deadline = time.monotonic() + seconds
+        while True:
+            try:
+                return self._get(key, timeout=2.0)
+            except RuntimeError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.2)
 
     def command(self, op: dict) -> dict:
         """Send `op` to the match's ``cmd``; its reply (errors are shown in the page)."""
