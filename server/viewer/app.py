@@ -168,14 +168,12 @@ class Viewer:
             self.gravity = gui.add_checkbox("Gravity", initial_value=True)
         with gui.add_folder("Events"):
             self.events_md = gui.add_markdown("")
-        self._syncing = False
         self.b_start.on_click(self._sender(lambda: {"op": "start"}))
         self.b_pause.on_click(lambda _: self._toggle_pause())
         self.b_step.on_click(self._sender(lambda: {"op": "step", "seconds": 0.1}))
         self.b_rewind.on_click(self._sender(lambda: {"op": "rewind", "seconds": 5.0}))
         self.b_reset.on_click(self._sender(lambda: {"op": "reset", "seed": int(self.seed.value)}))
-        self.timeline.on_update(lambda _: self._user(lambda: self.command(
-            {"op": "seek", "t": float(self.timeline.value)})))  # fmt: skip
+        self.timeline.on_update(self._user(lambda: {"op": "seek", "t": float(self.timeline.value)}))
         for handle, name in ((self.speed, "realtime_factor"), (self.ball_speed, "ball_speed"),
                              (self.pass_p, "pass_probability"), (self.gravity, "gravity")):  # fmt: skip
             handle.on_update(self._setter(handle, name))
@@ -186,16 +184,18 @@ class Viewer:
 
         return on_click
 
-    def _setter(self, handle, name: str):
-        def on_update(_) -> None:
-            self._user(lambda: self.command({"op": "set", "params": {name: handle.value}}))
+    def _setter(self, handle, name: str) -> Callable[[Any], None]:
+        return self._user(lambda: {"op": "set", "params": {name: handle.value}})
+
+    def _user(self, build: Callable[[], dict]) -> Callable[[Any], None]:
+        """An update callback sending `build()` only for a change made in a browser (viser also
+        calls it, later and on another thread, when `_sync` shows the match's state)."""
+
+        def on_update(event: viser.GuiEvent) -> None:
+            if event.client is not None:
+                self.command(build())
 
         return on_update
-
-    def _user(self, action) -> None:
-        """Run `action` for a change made by a user (not by `_sync` showing the match's state)."""
-        if not self._syncing:
-            action()
 
     def _toggle_pause(self) -> None:
         running = bool(self.game and self.game["running"])
@@ -203,34 +203,34 @@ class Viewer:
 
     def _sync(self, game: dict) -> None:
         """Show the match's real state in every control."""
-        self._syncing = True
-        try:
-            red, blue = game["score"]
-            state = "running" if game["running"] else "over" if game["finished"] else "paused"
-            self.board.content = (
-                f"### red {red} - {blue} blue\n"
-                f"games {game['games_won'][0]}-{game['games_won'][1]} · game {game['game']} · "
-                f"**{state}** · t = {game['time']:.1f} s\n\n"
-                f"serve: robot {game['server']} → robot {game['receiver']} · "
-                f"{game['possession']} has the ball ({game['touches']} touches)"
-            )
-            self.b_pause.label = "Pause" if game["running"] else "Resume"
-            lo, hi = game["history"]
-            if hi > lo:
-                self.timeline.min, self.timeline.max = lo, hi
-            self.timeline.value = min(max(game["time"], self.timeline.min), self.timeline.max)
-            params = game["params"]
-            handles: tuple[tuple[Any, str], ...] = (
-                (self.ball_speed, "ball_speed"), (self.pass_p, "pass_probability"),
-                (self.gravity, "gravity"),
-            )  # fmt: skip
-            for handle, name in handles:
-                if handle.value != params[name]:
-                    handle.value = params[name]
-            if params["realtime_factor"] > 0 and self.speed.value != params["realtime_factor"]:
-                self.speed.value = min(max(params["realtime_factor"], 0.1), 10.0)
-        finally:
-            self._syncing = False
+        red, blue = game["score"]
+        state = "running" if game["running"] else "over" if game["finished"] else "paused"
+        board = (
+            f"### red {red} - {blue} blue\n"
+            f"games {game['games_won'][0]}-{game['games_won'][1]} · game {game['game']} · "
+            f"**{state}** · t = {game['time']:.1f} s\n\n"
+            f"serve: robot {game['server']} → robot {game['receiver']} · "
+            f"{game['possession']} has the ball ({game['touches']} touches)"
+        )
+        if self.board.content != board:
+            self.board.content = board
+        label = "Pause" if game["running"] else "Resume"
+        if self.b_pause.label != label:  # Only changes re-render the button.
+            self.b_pause.label = label
+        lo, hi = game["history"]
+        if hi > lo:
+            self.timeline.min, self.timeline.max = lo, hi
+        self.timeline.value = min(max(game["time"], self.timeline.min), self.timeline.max)
+        params = game["params"]
+        handles: tuple[tuple[Any, str], ...] = (
+            (self.ball_speed, "ball_speed"), (self.pass_p, "pass_probability"),
+            (self.gravity, "gravity"),
+        )  # fmt: skip
+        for handle, name in handles:
+            if handle.value != params[name]:
+                handle.value = params[name]
+        if params["realtime_factor"] > 0 and self.speed.value != params["realtime_factor"]:
+            self.speed.value = min(max(params["realtime_factor"], 0.1), 10.0)
 
     # --- the loop ------------------------------------------------------------------------------
     def run(self, stop: threading.Event, rate: float = 60.0) -> None:
