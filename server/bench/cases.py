@@ -44,3 +44,22 @@ def compute_incoming(rng, zone, factor: float, flight: FlightConfig):
     T = 0.45 / factor
     vel = (aim - start) / T - 0.5 * flight.g_vec * T
     return start, vel - 0.5 * flight.timestep * flight.g_vec
+
+
+def compute_case_target(kind: str, robot: int, hit_guess, *, zones, net, flight: FlightConfig,
+                        rng) -> tuple[np.ndarray, float]:  # fmt: skip
+    """Target and flight time [s] of a benchmark's spike (toward the opponents) or pass (to the
+    partner) struck by `robot` near `hit_guess` [m]."""
+    from control.ball.aim import compute_pass_target, compute_spike_target
+    from sim.constants import opponents, partner
+
+    if kind == "spike":
+        target = compute_spike_target(
+            hit_guess, opponents=[zones[j] for j in opponents(robot)], net=net, flight=flight,
+            rng=rng, flight_time=SPIKE_TIME, aim_noise=AIM_NOISE,
+        )  # fmt: skip
+        return target, SPIKE_TIME
+    return compute_pass_target(
+        partner=zones[partner(robot)], flight=flight, rng=rng, flight_time=PASS_TIME,
+        aim_noise=AIM_NOISE,
+    )  # fmt: skip

@@ -27,22 +27,18 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from control.ball.aim import compute_pass_target, compute_spike_target
 from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import ImpactModel, identify_impact_model
 from control.ball.intercept import build_hitting_zones
 from control.ball.net_replay import ContactReplay
 from control.ball.strike import NoStrike, StrikeState, compute_strike
 from server.bench.cases import (
-    AIM_NOISE,
-    PASS_TIME,
-    SPIKE_TIME,
+    compute_case_target,
     compute_drop_cases,
     compute_incoming,
 )
 from sim.arena import BALL, NET_SURFACE, build_arena_spec, paddle_geom_name
 from sim.config import ArenaConfig, check_count
-from sim.constants import ROBOT_TEAM, team_robots
 from sim.physics import Physics
 
 _PARK = (
@@ -200,21 +196,9 @@ def measure_strikes(cfg: ArenaConfig, *, n: int, seed: int) -> dict:
         factor = float(rng.uniform(0.5, 1.5))
         pos, vel = compute_incoming(rng, zones[robot], factor, flight)
         path = compute_flight(pos, vel, cfg=flight, horizon=1.5, replay=replay)
-        team = ROBOT_TEAM[robot]
-        partner = next(j for j in team_robots(team) if j != robot)
-        opponents = [zones[j] for j in range(4) if ROBOT_TEAM[j] is not team]
         hit_guess = path.position(0.3 / factor)
-        if kind == "spike":
-            T = SPIKE_TIME
-            target = compute_spike_target(
-                hit_guess, opponents=opponents, net=net, flight=flight, rng=rng, flight_time=T,
-                aim_noise=AIM_NOISE,
-            )  # fmt: skip
-        else:
-            target, T = compute_pass_target(
-                partner=zones[partner], flight=flight, rng=rng, flight_time=PASS_TIME,
-                aim_noise=AIM_NOISE,
-            )  # fmt: skip
+        target, T = compute_case_target(kind, robot, hit_guess, zones=zones, net=net,
+                                        flight=flight, rng=rng)  # fmt: skip
         plan = compute_strike(
             path,
             robot=robot,

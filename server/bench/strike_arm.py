@@ -29,13 +29,11 @@ from control.ball import (
     build_flight_config,
     build_hitting_zones,
     compute_flight,
-    compute_pass_target,
-    compute_spike_target,
     compute_strike,
     identify_impact_model,
 )
 from control.ball.intercept import compute_path_windows
-from server.bench.cases import AIM_NOISE, PASS_TIME, SPIKE_TIME, compute_incoming
+from server.bench.cases import compute_case_target, compute_incoming
 from sim import ArenaConfig, ContactKind, Physics
 from sim.arena import NET_SURFACE, paddle_geom_name
 from sim.constants import NUM_ROBOTS, ROBOT_TEAM, team_robots
@@ -83,19 +81,8 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
         counts[f"{kind} balls"] += 1
         team = ROBOT_TEAM[robot]
         partner = next(j for j in team_robots(team) if j != robot)
-        if kind == "spike":
-            opponents = [zones[j] for j in range(NUM_ROBOTS) if ROBOT_TEAM[j] is not team]
-            hit_guess = path.position(0.3 / factor)
-            T = SPIKE_TIME
-            target = compute_spike_target(
-                hit_guess, opponents=opponents, net=net, flight=flight, rng=rng, flight_time=T,
-                aim_noise=AIM_NOISE,
-            )  # fmt: skip
-        else:
-            target, T = compute_pass_target(
-                partner=zones[partner], flight=flight, rng=rng, flight_time=PASS_TIME,
-                aim_noise=AIM_NOISE,
-            )  # fmt: skip
+        target, T = compute_case_target(kind, robot, path.position(0.3 / factor), zones=zones,
+                                        net=net, flight=flight, rng=rng)  # fmt: skip
         paddle_pos = kin.compute_paddle_pose(robot, ready)[0]
         tic = time.perf_counter()
         strike, plan, tries, why, arm_why = None, None, 0, "no strike", ""
