@@ -72,6 +72,12 @@ def served():
         serve.wait(timeout=20)
 
 
+def _click(locator) -> None:
+    """A click delivered as a DOM event: with software WebGL the page's main thread is busy
+    drawing, and Playwright's pointer click can wait on it for longer than its timeout."""
+    locator.dispatch_event("click", timeout=60_000)
+
+
 def _pixels(page) -> np.ndarray:
     """The 3D view of the page (left of the control panel) as RGB integers."""
     from PIL import Image
@@ -108,15 +114,15 @@ def test_the_page_draws_the_arena_with_both_team_colours(served):
 def test_clicking_pause_stops_sim_time_on_the_game_stream(served):
     page, game = served
     assert game()["running"]
-    page.get_by_role("button", name="Pause").click()
-    deadline = time.monotonic() + 10
+    _click(page.get_by_role("button", name="Pause"))
+    deadline = time.monotonic() + 30
     while game()["running"] and time.monotonic() < deadline:
         time.sleep(0.1)
     t = game()["time"]
     time.sleep(0.5)
     assert not game()["running"] and game()["time"] == t
-    page.get_by_role("button", name="Resume").click()
-    deadline = time.monotonic() + 10
+    _click(page.get_by_role("button", name="Resume"))
+    deadline = time.monotonic() + 30
     while not game()["running"] and time.monotonic() < deadline:
         time.sleep(0.1)
     assert game()["running"]
@@ -125,8 +131,8 @@ def test_clicking_pause_stops_sim_time_on_the_game_stream(served):
 def test_unticking_gravity_changes_the_matchs_parameters(served):
     page, game = served
     assert game()["params"]["gravity"] is True
-    page.get_by_label("Gravity").uncheck()
-    deadline = time.monotonic() + 10
+    _click(page.get_by_label("Gravity"))
+    deadline = time.monotonic() + 30
     while game()["params"]["gravity"] and time.monotonic() < deadline:
         time.sleep(0.1)
     assert game()["params"]["gravity"] is False
