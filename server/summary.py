@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 from sim.events import (
     AttemptEvent,
@@ -31,10 +32,15 @@ def compute_summary(
     ``balls_not_attempted`` counts the points lost with no robot sent after the ball last left
     the net, which that rate leaves out.
     """
+    return summarize_counts(
+        count_events(events), scores=scores, sim_seconds=sim_seconds, wall_seconds=wall_seconds
+    )
+
+
+def count_events(events: Sequence[Event]) -> dict[str, Any]:
+    """What the summary counts in `events`, as plain sums (`add_counts` adds several runs')."""
     points = [e for e in events if isinstance(e, PointEvent)]
-    touches = sum(1 for e in events if isinstance(e, TouchEvent))
     results = [e for e in events if isinstance(e, AttemptResultEvent)]
-    rallies = sum(1 for e in events if isinstance(e, ServeEvent) and e.attempt == 1)
     per_point: list[int] = []
     rally_touches, not_attempted, attempted_since_net = 0, 0, False
     for e in events:
@@ -50,20 +56,51 @@ def compute_summary(
             rally_touches, attempted_since_net = 0, False
         elif isinstance(e, RallyVoidedEvent):
             rally_touches, attempted_since_net = 0, False
-    successes = sum(r.success for r in results)
     return {
-        "scores": [list(s) for s in scores],
         "points": len(points),
-        "rallies": rallies,
-        "touches": touches,
-        "mean_touches_per_point": round(touches / len(points), 3) if points else 0.0,
+        "rallies": sum(1 for e in events if isinstance(e, ServeEvent) and e.attempt == 1),
+        "touches": sum(1 for e in events if isinstance(e, TouchEvent)),
         "attempts": len(results),
-        "hit_success_rate": round(successes / len(results), 4) if results else 0.0,
+        "successes": sum(r.success for r in results),
         "balls_not_attempted": not_attempted,
         "points_on_serve": sum(1 for n in per_point if n <= 1),
         "points_on_return": sum(1 for n in per_point if n == 2),
         "voided_rallies": sum(1 for e in events if isinstance(e, RallyVoidedEvent)),
-        "point_reasons": dict(Counter(p.reason for p in points).most_common()),
+        "point_reasons": Counter(p.reason for p in points),
+    }
+
+
+def add_counts(counts: Iterable[dict[str, Any]]) -> dict[str, Any]:
+    """The counts of several runs taken together (each from `count_events`)."""
+    total = count_events(())
+    for c in counts:
+        for key, value in c.items():
+            total[key] = total[key] + value
+    return total
+
+
+def summarize_counts(
+    counts: dict[str, Any],
+    *,
+    scores: Sequence[tuple[int, int]],
+    sim_seconds: float,
+    wall_seconds: float,
+) -> dict:
+    """The JSON summary of runs that counted `counts` (see `compute_summary`)."""
+    points, touches, attempts = counts["points"], counts["touches"], counts["attempts"]
+    return {
+        "scores": [list(s) for s in scores],
+        "points": points,
+        "rallies": counts["rallies"],
+        "touches": touches,
+        "mean_touches_per_point": round(touches / points, 3) if points else 0.0,
+        "attempts": attempts,
+        "hit_success_rate": round(counts["successes"] / attempts, 4) if attempts else 0.0,
+        "balls_not_attempted": counts["balls_not_attempted"],
+        "points_on_serve": counts["points_on_serve"],
+        "points_on_return": counts["points_on_return"],
+        "voided_rallies": counts["voided_rallies"],
+        "point_reasons": dict(counts["point_reasons"].most_common()),
         "sim_seconds": round(sim_seconds, 3),
         "wall_seconds": round(wall_seconds, 3),
         "realtime_factor": round(sim_seconds / wall_seconds, 3) if wall_seconds > 0 else 0.0,
