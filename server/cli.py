@@ -84,10 +84,21 @@ def compute_usage_message(exc: ValueError) -> str:
 
 def compute_parse_message(text: str) -> str:
     """One line from tyro's boxed parse error: its message and the option's help line."""
-    lines = [line.strip(" │╭╮╰╯─\n") for line in text.splitlines()]
-    lines = [line for line in lines if line and "helptext" not in line.lower()]
-    lines = [line for line in lines if not line.startswith("For full")]
-    body = [line for line in lines[1:] if not line.endswith("error")] or lines or ["bad arguments"]
+    # The box's parts (title, message, help, hint) are between rules; a wrapped line is rejoined.
+    parts: list[list[str]] = [[]]
+    for raw in text.splitlines():
+        line = raw.strip().strip("│").strip()
+        if not line or raw.strip()[:1] in "╭╰" or not line.strip("─ "):
+            parts.append([])
+        else:
+            parts[-1].append(line)
+    lines = []
+    for part in filter(None, parts):
+        if "helptext" in part[0].lower():  # "Argument helptext:", then the option's line.
+            lines += part[1:2]
+        elif not part[0].startswith("For full"):
+            lines.append(" ".join(part))
+    body = [line for line in lines if not line.endswith("error")] or lines or ["bad arguments"]
     return "; ".join(body[:2]) + "; nothing started"
 
 
