@@ -25,7 +25,7 @@ def test_help_lists_every_subcommand_and_every_benchmark():
         assert name in out.stdout
     out = _spikeball("bench", "--help")
     assert out.returncode == 0
-    assert "{physics,bounce,control,strike,history,zenoh}" in out.stdout
+    assert "{physics,bounce,control,strike,history,zenoh,match}" in out.stdout
     assert "bench-physics" not in out.stdout
 
 
@@ -86,6 +86,7 @@ def test_model_rejects_an_output_that_is_not_xml(tmp_path, capsys):
         (["bench", "control", "--robot", "4"], "--robot must be an integer in [0, 3], got 4"),
         (["bench", "strike", "--drops", "-1"], "--drops must be an integer in [1, 100000]"),
         (["bench", "bounce", "--paddle-drop", "nan"], "--paddle-drop must be in [0.05, 2.0]"),
+        (["bench", "match", "--seconds", "0"], "--seconds must be in [0.5, 3600.0], got 0.0"),
         (["run", "--max-sim-time", "-1"], "spikeball run: --max-sim-time must be in"),
         (
             ["model", "--out", "/no/such/folder/a.xml"],
@@ -98,7 +99,7 @@ def test_model_rejects_an_output_that_is_not_xml(tmp_path, capsys):
         (["run", "--warp-speed", "9"], "spikeball run: Unrecognized options: --warp-speed"),
         (
             ["bench", "nope"],
-            "Available subcommands: physics, bounce, control, strike, history, zenoh",
+            "Available subcommands: physics, bounce, control, strike, history, zenoh, match",
         ),
     ],
 )

@@ -14,6 +14,8 @@ from server.bench.control import BenchControl as BenchControl
 from server.bench.control import run_bench_control
 from server.bench.history import BenchHistory as BenchHistory
 from server.bench.history import run_bench_history
+from server.bench.match import BenchMatch as BenchMatch
+from server.bench.match import run_bench_match
 from server.bench.physics import BenchPhysics as BenchPhysics
 from server.bench.physics import run_bench_physics
 from server.bench.strike import BenchStrike as BenchStrike
@@ -28,6 +30,7 @@ BenchCommand = (
     | Annotated[BenchStrike, tyro.conf.subcommand("strike")]
     | Annotated[BenchHistory, tyro.conf.subcommand("history")]
     | Annotated[BenchZenoh, tyro.conf.subcommand("zenoh")]
+    | Annotated[BenchMatch, tyro.conf.subcommand("match")]
 )
 
 _RUNNERS: dict[type, Callable[[Any], int]] = {
@@ -37,6 +40,7 @@ _RUNNERS: dict[type, Callable[[Any], int]] = {
     BenchStrike: run_bench_strike,
     BenchHistory: run_bench_history,
     BenchZenoh: run_bench_zenoh,
+    BenchMatch: run_bench_match,
 }
 
 
