@@ -137,6 +137,7 @@ class ArenaScene:
         self._body_idx = [np.asarray(b.bodies) for b in self._batches]
         self._lpos = [np.asarray(b.local_pos, dtype=float) for b in self._batches]
         self._lquat = [np.asarray(b.local_wxyz, dtype=float) for b in self._batches]
+        self._court: list[viser.SceneNodeHandle] = []
         self._add_court()
 
     @staticmethod
@@ -149,13 +150,23 @@ class ArenaScene:
         assert isinstance(loaded, trimesh.Trimesh)
         return loaded
 
+    def remove(self) -> None:
+        """Take the arena out of the scene (another match is about to be drawn)."""
+        for batch in self._batches:
+            batch.handle.remove()
+        for handle in self._court:
+            handle.remove()
+        self._batches, self._court = [], []
+
     def _add_court(self) -> None:
         scene = self.server.scene
-        scene.add_box("/court/ground", color=(52, 120, 60), dimensions=(6.0, 6.0, 0.01),
-                      position=(0.0, 0.0, -0.005))  # fmt: skip
         ring = trimesh.creation.annulus(r_min=1.97, r_max=2.0, height=0.002, sections=96)
-        scene.add_mesh_simple("/court/zone", vertices=ring.vertices, faces=ring.faces,
-                              color=(240, 240, 240), position=(0.0, 0.0, 0.001))  # fmt: skip
+        self._court = [
+            scene.add_box("/court/ground", color=(52, 120, 60), dimensions=(6.0, 6.0, 0.01),
+                          position=(0.0, 0.0, -0.005)),
+            scene.add_mesh_simple("/court/zone", vertices=ring.vertices, faces=ring.faces,
+                                  color=(240, 240, 240), position=(0.0, 0.0, 0.001)),
+        ]  # fmt: skip
 
     def update(self, poses: np.ndarray) -> None:
         """Move every instance to its body's pose; `poses` is the state message's (n, 7)."""
