@@ -20,6 +20,8 @@ from server.bench.physics import BenchPhysics as BenchPhysics
 from server.bench.physics import run_bench_physics
 from server.bench.strike import BenchStrike as BenchStrike
 from server.bench.strike import run_bench_strike
+from server.bench.viewer import BenchViewer as BenchViewer
+from server.bench.viewer import run_bench_viewer
 from server.bench.zenoh_stream import BenchZenoh as BenchZenoh
 from server.bench.zenoh_stream import run_bench_zenoh
 
@@ -31,6 +33,7 @@ BenchCommand = (
     | Annotated[BenchHistory, tyro.conf.subcommand("history")]
     | Annotated[BenchZenoh, tyro.conf.subcommand("zenoh")]
     | Annotated[BenchMatch, tyro.conf.subcommand("match")]
+    | Annotated[BenchViewer, tyro.conf.subcommand("viewer")]
 )
 
 _RUNNERS: dict[type, Callable[[Any], int]] = {
@@ -41,6 +44,7 @@ _RUNNERS: dict[type, Callable[[Any], int]] = {
     BenchHistory: run_bench_history,
     BenchZenoh: run_bench_zenoh,
     BenchMatch: run_bench_match,
+    BenchViewer: run_bench_viewer,
 }
 
 

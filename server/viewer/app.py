@@ -36,6 +36,9 @@ class View:
     """Web server port."""
     export_seconds: float = 120.0
     """How much of the game the export button saves as a .viser recording [s]; 1-900."""
+    stats_every: float = 0.0
+    """Print the stream figures (updates/s, publish-to-sent delay, browsers) on stderr every this
+    many seconds; 0: never."""
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
@@ -45,6 +48,8 @@ class View:
             raise ValueError(f"`port` must be in [1, 65535], got {self.port!r}")
         if not 1.0 <= self.export_seconds <= 900.0:
             raise ValueError(f"`export_seconds` must be in [1, 900], got {self.export_seconds!r}")
+        if not 0.0 <= self.stats_every <= 3600.0:
+            raise ValueError(f"`stats_every` must be in [0, 3600], got {self.stats_every!r}")
 
 
 def check_port_free(host: str, port: int) -> None:
@@ -72,7 +77,13 @@ def run_view(cmd: View) -> int:
     try:
         server = viser.ViserServer(host=cmd.host, port=cmd.port, verbose=False)
         try:
-            viewer = Viewer(session, cmd.match_id, server, export_seconds=cmd.export_seconds)
+            viewer = Viewer(
+                session,
+                cmd.match_id,
+                server,
+                export_seconds=cmd.export_seconds,
+                stats_every=cmd.stats_every,
+            )
         except NoMatch as exc:
             print(f"spikeball view: {exc}", file=sys.stderr)
             return 1

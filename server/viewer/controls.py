@@ -111,7 +111,8 @@ class Controls:
             state = "away: waiting for the match to come back"
         board = (
             f"### red {red} - {blue} blue\n"
-            f"games {game['games_won'][0]}-{game['games_won'][1]} · game {game['game']} · "
+            f"match **{game['match_id']}** · games {game['games_won'][0]}-{game['games_won'][1]} · "
+            f"game {game['game']} · "
             f"**{state}** · t = {game['time']:.1f} s\n\n"
             f"serve: robot {game['server']} → robot {game['receiver']} · "
             f"{game['possession']} has the ball ({game['touches']} touches)"

@@ -41,8 +41,12 @@ class StreamStats:
         if now - self._shown_at < every:
             return
         self._shown_at = now
+        handle.content = f"<small>viewer: {self.describe(browsers)}</small>"
+
+    def describe(self, browsers: int) -> str:
+        """The figures in one line."""
         rate, median, p95 = self.compute()
-        handle.content = (
-            f"<small>viewer: {rate:.0f} scene updates/s · publish → sent {median:.1f} ms median "
-            f"({p95:.1f} ms p95) · {browsers} browser{'s' if browsers != 1 else ''}</small>"
+        return (
+            f"{rate:.0f} scene updates/s · publish → sent {median:.1f} ms median "
+            f"({p95:.1f} ms p95) · {browsers} browser{'s' if browsers != 1 else ''}"
         )

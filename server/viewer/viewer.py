@@ -9,6 +9,7 @@ back, are handled in that loop too.
 from __future__ import annotations
 
 import collections
+import sys
 import threading
 import time
 
@@ -31,7 +32,8 @@ class Viewer:
     """The viser app; `run` applies the stream until stopped."""
 
     def __init__(self, session: zenoh.Session, match_id: str, server: viser.ViserServer, *,
-                 export_seconds: float = 120.0, wait: float = 60.0) -> None:  # fmt: skip
+                 export_seconds: float = 120.0, wait: float = 60.0,
+                 stats_every: float = 0.0) -> None:  # fmt: skip
         self.session, self.server = session, server
         self.lock = threading.Lock()
         self.log: collections.deque[str] = collections.deque(maxlen=14)
@@ -40,6 +42,7 @@ class Viewer:
         self.recorder = Recorder(seconds=export_seconds)
         self.stats = StreamStats()
         self.away = False
+        self.stats_every, self._stats_at = stats_every, time.monotonic()
         self._pending: str | None = None  # A match to (re)link in the loop.
         self._notes: dict[int, viser.NotificationHandle] = {}
         self.link = MatchLink(session, match_id, self._on_event, wait=wait)
@@ -190,7 +193,11 @@ class Viewer:
             if matches != shown_matches:
                 self.controls.show_matches(matches, self.match_id)
                 shown_matches = matches
-            self.stats.show(self.controls.stats, len(self.server.get_clients()))
+            browsers = len(self.server.get_clients())
+            self.stats.show(self.controls.stats, browsers)
+            if self.stats_every > 0 and time.monotonic() - self._stats_at >= self.stats_every:
+                self._stats_at = time.monotonic()
+                print(f"viewer: {self.stats.describe(browsers)}", file=sys.stderr, flush=True)
             time.sleep(1.0 / rate)
 
     def _show_state(self, state) -> None:
