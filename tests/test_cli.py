@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -25,7 +26,9 @@ def test_help_lists_every_subcommand_and_every_benchmark():
         assert name in out.stdout
     out = _spikeball("bench", "--help")
     assert out.returncode == 0
-    assert "{physics,bounce,control,strike,history,zenoh,match}" in out.stdout
+    choices = re.search(r"\{([a-z,]+)\}", out.stdout)
+    names = {"physics", "bounce", "control", "strike", "history", "zenoh", "match"}
+    assert choices is not None and names <= set(choices[1].split(","))
     assert "bench-physics" not in out.stdout
 
 
