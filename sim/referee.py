@@ -14,15 +14,27 @@ Rules enforced (official rules, rally scoring):
   to the initial sequence. Otherwise, the server switches places with his/her partner and serves to
   the other receiving team member" (robots stay put, so the partner serves to the robot across).
 - Games to `points_to_win`, won by `win_by`.
+- Without gravity a ball nobody may reach any more, or out of the playing area, is not returned
+  (`update_referee_dead_ball`, `sim.dead_ball`): the point ends at once.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
-from sim.constants import NUM_ROBOTS, ROBOT_TEAM, Team, check_robot, other_team, partner
+from sim.constants import (
+    NUM_ROBOTS,
+    ROBOT_TEAM,
+    Team,
+    check_robot,
+    other_team,
+    partner,
+    team_robots,
+)
 from sim.contacts import ContactEvent
+from sim.dead_ball import PlayArea, compute_dead_ball
 from sim.events import (
     ContactKind,
     Event,
@@ -175,9 +187,16 @@ def _rim(state: RefereeState, event: ContactEvent, out: list[Event]) -> RefereeS
 
 
 def update_referee(
-    state: RefereeState, events: tuple[ContactEvent, ...] | list[ContactEvent], now: float
+    state: RefereeState,
+    events: tuple[ContactEvent, ...] | list[ContactEvent],
+    now: float,
+    *,
+    dead_ball: tuple[PlayArea, Any, Any] | None = None,
 ) -> tuple[RefereeState, list[Event]]:
     """Apply the contact `events` (time ordered) and the passage of time up to `now` [s].
+
+    `dead_ball`: without gravity, ``(play area, ball position [m], ball velocity [m/s])`` now, to
+    end the point at once on a dead ball (`update_referee_dead_ball`).
 
     Returns the new state and the game events it produced (`sim.events`): touch, net, rim,
     ground, fault, point, game_over.
@@ -221,4 +240,34 @@ def update_referee(
     elif state.phase in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT):
         if now - state.possession_start > state.cfg.possession_timeout:
             state = _service_fault(state, "serve_timeout", now, out)
+    if dead_ball is not None:
+        state, dead = update_referee_dead_ball(state, *dead_ball, now)
+        out.extend(dead)
+    return state, out
+
+
+def _next_players(state: RefereeState) -> tuple[int, ...]:
+    """The robots allowed to play the ball next."""
+    if state.touches >= state.cfg.max_touches:
+        return ()
+    if state.serve_in_play:
+        return (state.receiver,)
+    return tuple(r for r in team_robots(state.possession) if r != state.last_toucher)
+
+
+def update_referee_dead_ball(
+    state: RefereeState, area: PlayArea, pos, vel, now: float
+) -> tuple[RefereeState, list[Event]]:
+    """Without gravity: end the point at once when the ball at `pos` [m] moving at `vel` [m/s]
+    is dead (`sim.dead_ball.compute_dead_ball`): a fault of the team to play it (``unreachable``
+    or ``out_of_play``), or a serve that misses the net (``serve_missed_net``)."""
+    out: list[Event] = []
+    if now - state.last_touch_time <= state.cfg.touch_window or state.net_since is not None:
+        return state, out  # The ball is still being struck or bouncing: its velocity changes.
+    if state.phase is Phase.RALLY:
+        reason = compute_dead_ball(area, pos, vel, _next_players(state))
+        if reason is not None:
+            state = _fault(state, state.possession, reason, now, out)
+    elif state.phase is Phase.SERVE_FLIGHT and compute_dead_ball(area, pos, vel, ()) is not None:
+        state = _service_fault(state, "serve_missed_net", now, out)
     return state, out

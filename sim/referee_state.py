@@ -50,6 +50,14 @@ class RefereeConfig:
     """A single net contact longer than this is a roll [s] (a bounce lasts ~15 ms)."""
     possession_timeout: float = 6.0
     """A possession longer than this without reaching the net is lost [s]."""
+    reach: float = 1.1
+    """Without gravity, a ball whose path stays farther than this from the shoulder of every
+    robot allowed to play it (and away from the set) is dead at once [m] (`sim.dead_ball`;
+    more than any arm strikes at)."""
+    shoulder_height: float = 0.333
+    """Height of an arm's shoulder (joint 2), the centre of its reach [m]."""
+    play_radius: float = 3.0
+    """Without gravity, a ball farther than this from the net's axis is out of play [m]."""
 
     def __post_init__(self) -> None:
         check_range("points_to_win", self.points_to_win, 1, 1000)
@@ -67,6 +75,9 @@ class RefereeConfig:
             "touch_window",
             "roll_time",
             "possession_timeout",
+            "reach",
+            "shoulder_height",
+            "play_radius",
         ):
             check_positive(name, getattr(self, name))
 
