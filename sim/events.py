@@ -1,6 +1,6 @@
 """Every event a match emits: frozen dataclasses with ``type`` and sim ``time``, one JSON form.
 
-Enums: `ContactKind`, `Intent` and (from `sim.constants`) `Team`.
+Enums: `ContactKind`, `Intent`, `Aim` and (from `sim.constants`) `Team`.
 
 An event is never changed after it is emitted. `to_dict` gives the JSON object documented in the
 README's event table (fields in declaration order, optional fields left out when ``None``, enums as
@@ -42,6 +42,15 @@ class Intent(enum.Enum):
     """Set the ball up for the partner."""
     SPIKE = "spike"
     """Return the ball onto the net."""
+
+
+class Aim(enum.Enum):
+    """What a spike (or serve) is meant to do to the other team."""
+
+    FEED = "feed"
+    """Be returned: its net rebound is aimed through an opponent's hitting zone."""
+    KILL = "kill"
+    """Not be returned: its net rebound is aimed away from both opponents."""
 
 
 Vec3 = tuple[float, float, float]
@@ -96,6 +105,8 @@ class AttemptEvent(_Event):
     """Planned contact time [s]."""
     target: Vec3
     """Where the strike sends the ball [m]."""
+    aim: Aim | None = None
+    """A spike's or serve's purpose: ``feed`` or ``kill`` (``None`` for a pass)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -223,7 +234,12 @@ Event = (
 EVENT_TYPES: dict[str, type[_Event]] = {cls.type: cls for cls in typing.get_args(Event)}
 """Event class of each JSON ``type``."""
 
-_ENUMS: dict[str, type[enum.Enum]] = {"intent": Intent, "team": Team, "winner": Team}
+_ENUMS: dict[str, type[enum.Enum]] = {
+    "intent": Intent,
+    "team": Team,
+    "winner": Team,
+    "aim": Aim,
+}
 
 
 def event_from_dict(data: dict[str, Any]) -> Event:
@@ -257,6 +273,7 @@ def event_from_dict(data: dict[str, Any]) -> Event:
 
 __all__ = [
     "EVENT_TYPES",
+    "Aim",
     "AttemptEvent",
     "AttemptResultEvent",
     "ContactKind",

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from sim.events import (
     EVENT_TYPES,
+    Aim,
     AttemptEvent,
     FaultEvent,
     Intent,
@@ -36,6 +37,7 @@ def _values(cls):
         "team": st.sampled_from(Team),
         "winner": st.sampled_from(Team),
         "intent": st.sampled_from(Intent),
+        "aim": st.sampled_from(Aim),
         "intercept": _vec,
         "target": _vec,
         "pos": _vec,
@@ -49,7 +51,7 @@ def _values(cls):
         "score": st.tuples(st.integers(0, 50), st.integers(0, 50)),
     }
     fields = {f.name: hints[f.name] for f in dataclasses.fields(cls)}
-    optional = {"intent", "target", "attempt"} & {
+    optional = {"intent", "target", "attempt", "aim"} & {
         f.name for f in dataclasses.fields(cls) if f.default is None
     }
     for name in optional:
