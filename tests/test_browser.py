@@ -1,138 +1,151 @@
 """The viewer in a real headless Chromium (Playwright, the system's browser): it draws the arena
-in the team colours and its controls steer the match, as seen on the Zenoh ``game`` stream."""
+in the team colours, the ball moves while the match runs and not while paused, and its controls,
+hotkeys and timeline steer the match, as seen on the Zenoh ``game`` stream; three pages at once
+see one game."""
 
 from __future__ import annotations
 
-import io
-import json
 import os
-import shutil
-import signal
-import socket
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from pages import (
+    GameClient,
+    click,
+    free_port,
+    launch,
+    pixels,
+    press,
+    require_chromium,
+    start,
+    stop,
+    team_pixels,
+    wait_for_url,
+    wait_until_drawn,
+    yellow,
+)  # fmt: skip
 
-from server.wire import MatchKeys, ZenohConfig, open_session
+from server.bench.viewer import count_updates, open_counted_page
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
+require_chromium()
+from playwright.sync_api import sync_playwright  # noqa: E402
+
 SHOT = Path(__file__).resolve().parent.parent / "web_assets" / "viewer.png"
-
-if CHROMIUM is None:
-    if os.environ.get("CI"):
-        raise RuntimeError("CI is set but no Chromium is installed (apt-get install chromium)")
-    pytest.skip("no Chromium on this machine (apt-get install chromium)", allow_module_level=True)
-
-sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
 def served():
     """`spikeball serve` on free ports, a Zenoh client of its match, and a browser page on it."""
-    zport, wport, match_id = _free_port(), _free_port(), f"browser-{os.getpid()}"
-    serve = subprocess.Popen(
-        [sys.executable, "-m", "server", "serve", "--listen", f"tcp/127.0.0.1:{zport}",
-         "--match-id", match_id, "--port", str(wport)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    session = None
+    zport, wport, match_id = free_port(), free_port(), f"browser-{os.getpid()}"
+    endpoint = f"tcp/127.0.0.1:{zport}"
+    serve = start("serve", "--listen", endpoint, "--match-id", match_id, "--port", str(wport))
+    game = None
     try:
-        assert serve.stdout is not None
-        url = serve.stdout.readline().strip().removeprefix("open ")
+        url = wait_for_url(serve)
         assert url == f"http://127.0.0.1:{wport}"
-        session = open_session(ZenohConfig(connect=(f"tcp/127.0.0.1:{zport}",)))
-        keys = MatchKeys(match_id)
-
-        def game() -> dict:
-            for reply in session.get(keys.game, timeout=5):
-                return json.loads(reply.ok.payload.to_bytes())
-            raise AssertionError("no game state")
-
+        game = GameClient(endpoint, match_id)
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-            page = browser.new_page(viewport={"width": 1280, "height": 800})
-            page.goto(url)
-            yield page, game
+            browser = launch(p)
+            page = open_counted_page(browser, url)
+            wait_until_drawn(page)  # The page has the scene and the panel.
+            yield browser, page, game, url
             browser.close()
     finally:
-        if session is not None:
-            session.close()
-        serve.send_signal(signal.SIGINT)
-        serve.wait(timeout=20)
-
-
-def _click(locator) -> None:
-    """A click delivered as a DOM event: with software WebGL the page's main thread is busy
-    drawing, and Playwright's pointer click can wait on it for longer than its timeout."""
-    locator.dispatch_event("click", timeout=60_000)
-
-
-def _pixels(page) -> np.ndarray:
-    """The 3D view of the page (left of the control panel) as RGB integers."""
-    from PIL import Image
-
-    img = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
-    return img[:, :900]
-
-
-def _team_pixels(img: np.ndarray) -> tuple[int, int]:
-    """Pixels of the red team's colour and of the blue team's (shaded by the lighting)."""
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    red = (r > 140) & (g < 90) & (b < 90)
-    blue = (b > 150) & (r < 90) & (g > 60) & (g < 190)
-    return int(red.sum()), int(blue.sum())
+        if game is not None:
+            game.close()
+        stop(serve)
 
 
 def test_the_page_draws_the_arena_with_both_team_colours(served):
-    page, _ = served
-    deadline = time.monotonic() + 90  # Software WebGL takes a while to load the meshes.
-    img = _pixels(page)
-    while time.monotonic() < deadline:
-        img = _pixels(page)
-        if min(_team_pixels(img)) > 40:
-            break
-        time.sleep(2.0)
+    _, page, _, _ = served
+    img = wait_until_drawn(page)
     assert img.std() > 10, "the page is blank"
-    red, blue = _team_pixels(img)
+    red, blue = team_pixels(img)
     assert red > 40 and blue > 40, f"team colours: {red} red and {blue} blue pixels"
     if os.environ.get("SPIKEBALL_SCREENSHOT"):  # The README's picture (the canvas fades in).
         time.sleep(15.0)
         SHOT.write_bytes(page.screenshot())
 
 
+def _ball_moved(page, seconds: float = 1.5) -> bool:
+    """Whether the yellow pixels (the ball; the rim never moves) differ between two screenshots."""
+    first = yellow(pixels(page))
+    time.sleep(seconds)
+    return int((first != yellow(pixels(page))).sum()) > 10
+
+
+def test_the_ball_moves_while_running_and_not_while_paused(served):
+    _, page, game, _ = served
+    game.wait(lambda g: g["running"])
+    assert any(_ball_moved(page) for _ in range(8)), "the ball never moved while running"
+    click(page.get_by_role("button", name="Pause"))
+    game.wait(lambda g: not g["running"])
+    time.sleep(1.0)  # The last frames reach the page.
+    assert not _ball_moved(page), "the ball moved while paused"
+    click(page.get_by_role("button", name="Resume"))
+    game.wait(lambda g: g["running"])
+
+
 def test_clicking_pause_stops_sim_time_on_the_game_stream(served):
-    page, game = served
+    _, page, game, _ = served
     assert game()["running"]
-    _click(page.get_by_role("button", name="Pause"))
-    deadline = time.monotonic() + 30
-    while game()["running"] and time.monotonic() < deadline:
-        time.sleep(0.1)
-    t = game()["time"]
+    click(page.get_by_role("button", name="Pause"))
+    t = game.wait(lambda g: not g["running"])["time"]
     time.sleep(0.5)
     assert not game()["running"] and game()["time"] == t
-    _click(page.get_by_role("button", name="Resume"))
-    deadline = time.monotonic() + 30
-    while not game()["running"] and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert game()["running"]
+    click(page.get_by_role("button", name="Resume"))
+    game.wait(lambda g: g["running"])
+
+
+def test_space_pauses_and_resumes_the_match(served):
+    _, page, game, _ = served
+    game.wait(lambda g: g["running"])
+    press(page, "Space", game, lambda g: not g["running"])
+    press(page, "Space", game, lambda g: g["running"])
+
+
+def test_the_timeline_slider_and_the_arrow_keys_seek(served):
+    _, page, game, _ = served
+    game.wait(lambda g: g["time"] > 4.0)
+    press(page, "Space", game, lambda g: not g["running"])  # Time stays where a seek puts it.
+    page.get_by_role("slider").first.press("Home", timeout=60_000)  # The timeline, to its start.
+    start = game.wait(lambda g: g["time"] < 0.5)["time"]
+    page.evaluate("document.activeElement && document.activeElement.blur()")
+    press(page, "ArrowRight", game, lambda g: abs(g["time"] - (start + 1.0)) < 1e-6)
+    press(page, "ArrowLeft", game, lambda g: abs(g["time"] - start) < 1e-6)
+    assert not game()["running"]
+    press(page, "Space", game, lambda g: g["running"])
+
+
+def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
+    browser, first, game, url = served
+    others = [open_counted_page(browser, url) for _ in range(2)]
+    try:
+        game.wait(lambda g: g["running"])
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            now = time.time()
+            counts = [count_updates(pg, now - 3.0, now)[0] for pg in (first, *others)]
+            if min(counts) > 10:
+                break
+            time.sleep(1.0)
+        assert min(counts) > 10, f"scene updates in the last 3 s of each page: {counts}"
+        click(others[1].get_by_role("button", name="Pause"))
+        game.wait(lambda g: not g["running"])
+        for page in (first, others[0]):  # The pause made in the third page shows in the others.
+            page.get_by_role("button", name="Resume").wait_for(timeout=60_000)
+        click(first.get_by_role("button", name="Resume"))
+        game.wait(lambda g: g["running"])
+    finally:
+        for page in others:
+            page.close()
+    assert np.isfinite(game()["time"])
 
 
 def test_unticking_gravity_changes_the_matchs_parameters(served):
-    page, game = served
+    _, page, game, _ = served
     assert game()["params"]["gravity"] is True
-    _click(page.get_by_label("Gravity"))
-    deadline = time.monotonic() + 30
-    while game()["params"]["gravity"] and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert game()["params"]["gravity"] is False
+    click(page.get_by_label("Gravity"))
+    game.wait(lambda g: g["params"]["gravity"] is False)

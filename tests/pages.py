@@ -1,0 +1,156 @@
+"""Helpers of the browser tests: the system's Chromium (skip or fail when missing), processes on
+loopback ports, a Zenoh client of the match, and what a page shows."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from server.bench.viewer import CHROMIUM_ARGS, find_chromium
+from server.wire import MatchKeys, ZenohConfig, open_session
+
+CHROMIUM = find_chromium()
+
+
+def require_chromium() -> str:
+    """The Chromium to drive; skips the module without one, except under CI where it fails."""
+    if CHROMIUM is None:
+        if os.environ.get("CI"):
+            raise RuntimeError("CI is set but no Chromium is installed (apt-get install chromium)")
+        pytest.skip(
+            "no Chromium on this machine (apt-get install chromium)", allow_module_level=True
+        )
+    pytest.importorskip("playwright.sync_api")
+    return CHROMIUM
+
+
+def launch(p):
+    """Headless Chromium from the system (a browser download never happens)."""
+    return p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start(*args: str) -> subprocess.Popen:
+    """``python -m server ARGS`` with its stdout readable."""
+    return subprocess.Popen([sys.executable, "-m", "server", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL, text=True)  # fmt: skip
+
+
+def wait_for_url(proc: subprocess.Popen, seconds: float = 90.0) -> str:
+    """The URL a viewer (or serve) prints once it serves."""
+    assert proc.stdout is not None
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if line.startswith("open http"):
+            return line.strip().removeprefix("open ")
+        if proc.poll() is not None:
+            break
+    raise AssertionError("the viewer never printed its URL")
+
+
+def stop(*procs: subprocess.Popen | None) -> None:
+    for proc in procs:
+        if proc is not None and proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    for proc in procs:
+        if proc is not None:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+class GameClient:
+    """A Zenoh client asking a match for its ``game`` state."""
+
+    def __init__(self, endpoint: str, match_id: str) -> None:
+        self.session = open_session(ZenohConfig(connect=(endpoint,)))
+        self.keys = MatchKeys(match_id)
+
+    def __call__(self) -> dict:
+        for reply in self.session.get(self.keys.game, timeout=5):
+            return json.loads(reply.ok.payload.to_bytes())
+        raise AssertionError("no game state")
+
+    def wait(self, predicate, seconds: float = 30.0) -> dict:
+        """The first game state for which `predicate` holds (asserts within `seconds` [s])."""
+        deadline = time.monotonic() + seconds
+        game = self()
+        while not predicate(game) and time.monotonic() < deadline:
+            time.sleep(0.1)
+            game = self()
+        assert predicate(game), game
+        return game
+
+    def close(self) -> None:
+        self.session.close()
+
+
+def press(page, key: str, game: GameClient, predicate, seconds: float = 20.0) -> dict:
+    """Press `key` until the game state shows its effect (a press can be lost while the page
+    loads its first frames); the first state for which `predicate` holds."""
+    for _ in range(3):
+        page.keyboard.press(key)
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            state = game()
+            if predicate(state):
+                return state
+            time.sleep(0.1)
+    raise AssertionError(f"pressing {key} never had its effect: {game()}")
+
+
+def click(locator) -> None:
+    """A click delivered as a DOM event: with software WebGL the page's main thread is busy
+    drawing, and Playwright's pointer click can wait on it for longer than its timeout."""
+    locator.dispatch_event("click", timeout=60_000)
+
+
+def pixels(page) -> np.ndarray:
+    """The 3D view of the page (left of the control panel) as RGB integers."""
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(page.screenshot(timeout=60_000))).convert("RGB"))
+    return img.astype(int)[:, :900]
+
+
+def team_pixels(img: np.ndarray) -> tuple[int, int]:
+    """Pixels of the red team's colour and of the blue team's (shaded by the lighting)."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    red = (r > 140) & (g < 90) & (b < 90)
+    blue = (b > 150) & (r < 90) & (g > 60) & (g < 190)
+    return int(red.sum()), int(blue.sum())
+
+
+def yellow(img: np.ndarray) -> np.ndarray:
+    """Where the ball's yellow is, as lit in the page (the net's rim is yellow too, but it never
+    moves); the corner with the axes gizmo is left out."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    mask = (r > 150) & (g > 130) & (r - b > 50) & (np.abs(r - g) < 45)
+    mask[-80:, :120] = False
+    return mask
+
+
+def wait_until_drawn(page, seconds: float = 120.0) -> np.ndarray:
+    """A screenshot once both team colours show (software WebGL takes a while to load meshes)."""
+    deadline = time.monotonic() + seconds
+    img = pixels(page)
+    while min(team_pixels(img)) <= 40 and time.monotonic() < deadline:
+        time.sleep(2.0)
+        img = pixels(page)
+    return img
