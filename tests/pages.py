@@ -137,6 +137,13 @@ def team_pixels(img: np.ndarray) -> tuple[int, int]:
     return int(red.sum()), int(blue.sum())
 
 
+def team_hues(img: np.ndarray) -> tuple[int, int]:
+    """Pixels clearly red and clearly blue, whatever the lighting (viser's offline player draws
+    without the viewer's environment map, in paler colours)."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    return int(((r > g + 60) & (r > b + 60)).sum()), int(((b > r + 60) & (b > g + 20)).sum())
+
+
 def yellow(img: np.ndarray) -> np.ndarray:
     """Where the ball's yellow is, as lit in the page (the net's rim is yellow too, but it never
     moves); the corner with the axes gizmo is left out."""
@@ -146,11 +153,12 @@ def yellow(img: np.ndarray) -> np.ndarray:
     return mask
 
 
-def wait_until_drawn(page, seconds: float = 120.0) -> np.ndarray:
-    """A screenshot once both team colours show (software WebGL takes a while to load meshes)."""
+def wait_until_drawn(page, seconds: float = 120.0, count=team_pixels) -> np.ndarray:
+    """A screenshot once both team colours show in more than 40 pixels each, as counted by
+    `count` (software WebGL takes a while to load the meshes)."""
     deadline = time.monotonic() + seconds
     img = pixels(page)
-    while min(team_pixels(img)) <= 40 and time.monotonic() < deadline:
+    while min(count(img)) <= 40 and time.monotonic() < deadline:
         time.sleep(2.0)
         img = pixels(page)
     return img
