@@ -28,6 +28,8 @@ class MatchLink:
         self._state: StateMessage | None = None
         self._game: dict | None = None
         self._on_event = on_event
+        self.fresh = threading.Event()
+        """Set when a state or game message arrives (the viewer's loop waits on it)."""
         self.scene: dict = json.loads(self._wait_for(self.keys.scene, wait))
         self._subs = [
             session.declare_subscriber(self.keys.state, self._on_state),
@@ -85,6 +87,7 @@ class MatchLink:
         message = decode_state(sample.payload.to_bytes())
         with self._lock:
             self._state = message
+        self.fresh.set()
 
     def _on_game(self, sample: zenoh.Sample) -> None:
         self._set_game(json.loads(sample.payload.to_bytes()))
@@ -92,6 +95,7 @@ class MatchLink:
     def _set_game(self, game: dict) -> None:
         with self._lock:
             self._game = game
+        self.fresh.set()
 
     def _on_events(self, sample: zenoh.Sample) -> None:
         self._on_event(json.loads(sample.payload.to_bytes()))

@@ -165,7 +165,8 @@ class Viewer:
             self.notify_all("Match is back", f"'{match_id}' answers again", color="green")
 
     def run(self, stop: threading.Event, rate: float = 60.0) -> None:
-        """Apply the latest messages at `rate` [Hz] until `stop` is set."""
+        """Apply each new message as it arrives (and the rest at `rate` [Hz] or more) until `stop`
+        is set."""
         shown_state, shown_game, shown_log, shown_matches = None, None, None, None
         while not stop.is_set():
             if self._pending is not None:
@@ -198,7 +199,8 @@ class Viewer:
             if self.stats_every > 0 and time.monotonic() - self._stats_at >= self.stats_every:
                 self._stats_at = time.monotonic()
                 print(f"viewer: {self.stats.describe(browsers)}", file=sys.stderr, flush=True)
-            time.sleep(1.0 / rate)
+            self.link.fresh.wait(timeout=1.0 / rate)  # Until a message arrives.
+            self.link.fresh.clear()
 
     def _show_state(self, state) -> None:
         ball = np.asarray(state.ball_pos, dtype=float)
