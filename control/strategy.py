@@ -220,15 +220,19 @@ class Strategy:
         if any(e.kind == ContactKind.NET for e in left) and referee.phase is Phase.RALLY:
             if now - state.planned_at < 0.03:
                 return []
-            striker = state.striker
+            striker, intent = state.striker, state.strike_intent
+            own = striker is not None and ROBOT_TEAM[striker] is referee.possession
             if (
-                striker is not None
-                and ROBOT_TEAM[striker] is referee.possession
+                own
                 and state.t_hit is not None
                 and state.t_hit > now
-                and self.touch.still_on_course(obs, state.t_hit, state.ball_at_hit)
+                and self.touch.still_on_course(obs, state.t_hit, state.ball_at_hit, intent)
             ):
                 return []
+            if own:  # The ball strays from the plan: the same touch again, the plan kept.
+                team = list(team_robots(referee.possession))
+                eligible = [referee.receiver] if referee.serve_in_play else team
+                return self._plan_touch(obs, eligible, intent or _SPIKE, state.intents, rng)
             return self._plan_return(obs, None, referee, rng)
         return []
 
@@ -271,7 +275,7 @@ class Strategy:
                              ball_at_hit=strike.ball_pos.copy())  # fmt: skip
         return [AttemptEvent(
             time=now, robot=touch.robot, intent=touch.intent, t_hit=float(strike.t_hit),
-            intercept=_vec3(strike.ball_pos), target=_vec3(strike.target),
+            intercept=_vec3(strike.ball_pos), target=_vec3(strike.target), aim=touch.aim,
         )]  # fmt: skip
 
 

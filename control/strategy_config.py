@@ -33,10 +33,18 @@ class StrategyConfig:
     """Arm reaction time assumed by the intercept [s]."""
     arm_speed: float = 1.2
     """Average paddle speed assumed by the intercept [m/s]."""
-    pass_tries: int = 4
-    """Most (delay, flight time) pairs tried for a pass before falling back to a spike."""
+    pass_window_points: tuple[float, ...] = (0.3, 0.5, 0.7, 0.15, 0.85, 0.0)
+    """Strike times tried for a pass, in order: fractions of the in-zone window from the
+    earliest intercept to the window's end (the contact is easier inside it)."""
+    pass_time_factors: tuple[float, ...] = (1.0,)
+    """Flight times tried for a pass (factors of the wanted one)."""
+    pass_tries: int = 6
+    """Most (strike time, flight time) pairs tried for a pass before falling back to a spike."""
     replan_error: float = 0.02
     """Re-plan when the ball strays this far from where the strike expects it [m]."""
+    pass_replan_error: float = 0.05
+    """The same for a pass, which the partner takes wherever it goes (a re-planned pass often
+    becomes a spike: the arm is already on its way) [m]."""
     settle_time: float = 0.6
     """Duration of a move back to the ready pose [s]."""
 

@@ -28,7 +28,7 @@ from control.strategy_config import StrategyConfig
 from sim import NUM_ROBOTS, ArenaConfig
 from sim.arena import NET_SURFACE, paddle_geom_name
 from sim.constants import opponents, partner
-from sim.events import Intent
+from sim.events import Aim, Intent
 from sim.params import MatchParams
 from sim.physics import Observation
 
@@ -49,6 +49,8 @@ class PlannedTouch:
     """The arm's joint plan through the strike."""
     strike: StrikeState
     """Contact time, ball and paddle state at contact, target."""
+    aim: Aim | None = None
+    """A spike's or serve's purpose (feed or kill); ``None`` for a pass."""
 
 
 class TouchPlanner:
@@ -103,12 +105,14 @@ class TouchPlanner:
         return compute_flight(obs.ball_pos, obs.ball_vel, obs.ball_angvel, cfg=self.flight,
                               t0=obs.time, replay=self.replay)  # fmt: skip
 
-    def still_on_course(self, obs: Observation, t_hit: float, ball_at_hit) -> bool:
-        """Whether the ball, predicted afresh, is where the current strike expects it."""
+    def still_on_course(self, obs: Observation, t_hit: float, ball_at_hit, intent) -> bool:
+        """Whether the ball, predicted afresh, is where the current strike with `intent` expects
+        it (within `replan_error`, or `pass_replan_error` for a pass)."""
         path = self.predict(obs)
         if not path.ok or t_hit > path.t_end:
             return False
-        return float(np.linalg.norm(path.position(t_hit) - ball_at_hit)) < self.cfg.replan_error
+        tol = self.cfg.pass_replan_error if intent == _PASS else self.cfg.replan_error
+        return float(np.linalg.norm(path.position(t_hit) - ball_at_hit)) < tol
 
     def hold_all(self, obs: Observation) -> tuple[JointPlan, ...]:
         """Every arm back to the ready pose from where it is."""
@@ -126,17 +130,19 @@ class TouchPlanner:
 
     def _target(
         self, obs: Observation, intent: Intent, robot: int, hit_pos, rng, feed: int | None
-    ) -> tuple[np.ndarray, float]:
+    ) -> tuple[np.ndarray, float, Aim | None]:
+        """Target [m], flight time [s] and purpose of `robot`'s touch with `intent`."""
         p = self.params
         speed = p.ball_speed
         if intent == _PASS:
             mate = partner(robot)
             paddle = self.kin.compute_paddle_pose(mate, obs.arm_q[mate].copy())[0]
-            return compute_pass_target(
+            target, T = compute_pass_target(
                 partner=self.zones[mate], flight=self.flight, rng=rng,
                 flight_time=self.cfg.pass_time, aim_noise=p.aim_noise, partner_paddle=paddle,
-                timing=self.timing,
+                timing=self.timing, hit_pos=hit_pos,
             )  # fmt: skip
+            return target, T, None
         T = (self.cfg.serve_time if intent == _SERVE else self.cfg.spike_time) / speed
         others = opponents(robot)
         if intent == _SPIKE and rng.random() < self.cfg.kill_probability:
@@ -144,13 +150,13 @@ class TouchPlanner:
                 hit_pos, opponents=[self.zones[r] for r in others], net=self.net_model,
                 flight=self.flight, rng=rng, flight_time=T, aim_noise=p.aim_noise,
             )  # fmt: skip
-            return target, T
+            return target, T, Aim.KILL
         zones = [self.zones[r] for r in ([feed] if feed is not None else others)]
         target = compute_best_feed_target(
             hit_pos, zones=zones, flight_time=T, net=self.net_model, flight=self.flight, rng=rng,
             aim_noise=p.aim_noise,
         )  # fmt: skip
-        return target, T
+        return target, T, Aim.FEED
 
     def plan_touch(self, obs: Observation, eligible, intent: Intent, rest, rng,
                    **kwargs) -> PlannedTouch | None:  # fmt: skip
@@ -209,20 +215,27 @@ class TouchPlanner:
         now = obs.time
         if intent != _PASS:
             rest = ()  # A spike ends the possession's plan.
-        target, T = self._target(obs, intent, robot, icpt.pos, rng, feed)
+        target, T, aim = self._target(obs, intent, robot, icpt.pos, rng, feed)
         yield None  # The target is chosen; the arm plans come in the next steps.
         q, dq = obs.arm_q[robot].copy(), obs.arm_dq[robot].copy()
         delays = self.cfg.strike_delays
         if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.
             delays = tuple(d + 0.4 for d in delays)
-        tries = [(d, f) for d in delays for f in self.cfg.flight_time_factors]
-        if intent == _PASS:  # Passes are hard for the arm; the spike is the fallback.
-            tries = tries[: self.cfg.pass_tries]
-        for delay, factor in tries:
+        # (arm reach counted from, earliest strike time, flight time factor)
+        tries = [(earliest + d, earliest + d, f) for d in delays
+                 for f in self.cfg.flight_time_factors]  # fmt: skip
+        if intent == _PASS:
+            # Passes are hard for the arm (the spike is the fallback): strike times spread over
+            # the in-zone window after the earliest intercept, where the contact is easier.
+            lo = max(earliest, icpt.time)
+            span = max(icpt.window[1] - lo, 0.0)
+            tries = [(earliest, lo + x * span, f) for x in self.cfg.pass_window_points
+                     for f in self.cfg.pass_time_factors][: self.cfg.pass_tries]  # fmt: skip
+        for reach_from, not_before, factor in tries:
             strike = compute_strike(
                 path, robot=robot, zone=self.zones[robot], target=target, flight_time=T * factor,
-                now=earliest + delay, paddle=self.paddle_model, flight=self.flight,
-                paddle_pos=paddles[robot], timing=self.timing,
+                now=reach_from, not_before=not_before, paddle=self.paddle_model,
+                flight=self.flight, paddle_pos=paddles[robot], timing=self.timing,
             )  # fmt: skip
             if isinstance(strike, NoStrike):
                 self.failures[f"{intent.value}: {strike.reason}"] += 1
@@ -236,5 +249,5 @@ class TouchPlanner:
                 yield None
                 continue
             yield PlannedTouch(robot=robot, intent=intent, rest=tuple(rest), plan=plan,
-                               strike=strike)  # fmt: skip
+                               strike=strike, aim=aim)  # fmt: skip
             return

@@ -20,6 +20,7 @@ from server.frames import StateFrame, build_state_frame, compute_body_names
 from server.match_config import MatchConfig, MatchSnapshot
 from server.timeline import Timeline
 from sim import Physics
+from sim.dead_ball import build_play_area
 from sim.events import AttemptEvent, Event, ParamChangeEvent, RallyVoidedEvent
 from sim.history import History, Keyframe
 from sim.params import compute_param_change
@@ -63,6 +64,7 @@ class Match:
         """Final (red, blue) score of each finished game."""
         self.next_serve = self.cfg.serve_pause
         self._serve_state: PhysicsSnapshot | None = None
+        self.play_area = build_play_area(self.cfg.arena, self.cfg.referee)  # For dead balls.
         net = self.cfg.arena.net
         self.attempts = AttemptLog(rim_inner=net.radius - net.rim_radius)
         self.timeline = Timeline()
@@ -128,7 +130,11 @@ class Match:
         if result.diverged is not None:
             self._void(now, result.diverged, out)
         else:
-            self.referee, game_events = update_referee(self.referee, result.events, now)
+            ball = None  # Without gravity a ball nobody can play is dead at once.
+            if not self.params.gravity:
+                ball = (self.play_area, self.physics.ball_pos(), self.physics.ball_vel())
+            self.referee, game_events = update_referee(self.referee, result.events, now,
+                                                       dead_ball=ball)  # fmt: skip
             out.extend(self.attempts.update(game_events, now))
             if game_events and self.referee.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
                 self._after_point(now, out)

@@ -142,24 +142,27 @@ def test_run_plays_a_short_game_and_its_summary_is_what_its_event_file_says(tmp_
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout.strip().splitlines()[-1])
     lines = [json.loads(line) for line in events.read_text().splitlines()]
-    assert lines[0]["type"] == "serve" and lines[-1]["type"] == "game_over"
+    # The results of attempts still open when the game ends follow its game_over.
+    end = next(e for e in reversed(lines) if e["type"] != "attempt_result")
+    assert lines[0]["type"] == "serve" and end["type"] == "game_over"
     kinds = [e["type"] for e in lines]
     points = [e for e in lines if e["type"] == "point"]
     results = [e for e in lines if e["type"] == "attempt_result"]
     assert summary["games_finished"] == 1
-    assert summary["scores"] == [lines[-1]["score"]] == [points[-1]["score"]]
-    assert max(lines[-1]["score"]) >= 2 and abs(lines[-1]["score"][0] - lines[-1]["score"][1]) >= 2
-    assert summary["points"] == len(points) == sum(lines[-1]["score"])
+    assert summary["scores"] == [end["score"]] == [points[-1]["score"]]
+    assert max(end["score"]) >= 2 and abs(end["score"][0] - end["score"][1]) >= 2
+    assert summary["points"] == len(points) == sum(end["score"])
     assert summary["touches"] == kinds.count("touch")
     assert summary["rallies"] == sum(1 for e in lines if e["type"] == "serve" and e["attempt"] == 1)
-    assert summary["attempts"] == len(results) == kinds.count("attempt")
+    # Every attempt has a result, but an attempt re-planned before its touch (superseded).
+    assert summary["attempts"] == len(results) <= kinds.count("attempt")
     assert summary["hit_success_rate"] == round(
         sum(r["success"] for r in results) / len(results), 4
     )
     assert summary["point_reasons"] == {
         r: sum(1 for p in points if p["reason"] == r) for r in {p["reason"] for p in points}
     }
-    assert summary["sim_seconds"] >= lines[-1]["time"] > summary["sim_seconds"] - 0.01
+    assert summary["sim_seconds"] + 5e-4 >= lines[-1]["time"] > summary["sim_seconds"] - 0.01
     assert summary["realtime_factor"] == pytest.approx(
         summary["sim_seconds"] / summary["wall_seconds"], rel=0.01
     )

@@ -7,10 +7,12 @@ import pytest
 from server.match import Match, MatchConfig
 from sim.events import AttemptEvent, AttemptResultEvent, ParamChangeEvent
 
-TOGGLE = 20.811
-"""A moment of seed 1's game when robot 0 waits for a spike returned off the net, 0.35 s before
-its planned strike (found by trying every planned strike of the first 30 s; most balls flown
-straight after gravity goes off are out of every robot's reach or never reach the net)."""
+TOGGLE = 7.375
+"""A moment of seed 1's game when robot 3 is about to serve, 0.14 s before its planned strike
+(found by trying, every 25 ms, the last 0.45 s before each planned strike of the first 40 s; most
+balls flown straight after gravity goes off are out of every robot's reach or never reach the
+net, and such a ball now ends the point at once)."""
+ROBOT = 3
 
 
 def _play_until_result(match: Match, robot: int) -> tuple[list, AttemptResultEvent]:
@@ -28,13 +30,13 @@ def test_gravity_switched_off_mid_flight_replans_and_the_next_touch_succeeds(mon
     while match.time < TOGGLE - 1e-9:
         match.tick()
     old = match.strategy.state
-    assert old.striker == 0 and old.t_hit is not None and 0.3 < old.t_hit - match.time < 0.4
+    assert old.striker == ROBOT and old.t_hit is not None and 0.1 < old.t_hit - match.time < 0.2
 
     match.set_param("gravity", False)
-    events, result = _play_until_result(match, 0)
+    events, result = _play_until_result(match, ROBOT)
     change = next(i for i, e in enumerate(events) if isinstance(e, ParamChangeEvent))
     replanned = next(e for e in events[change:] if isinstance(e, AttemptEvent))
-    assert replanned.robot == 0
+    assert replanned.robot == ROBOT
     # Planned from the tick of the change, one arm plan per tick: sent within a few ticks.
     assert 0.0 <= replanned.time - events[change].time <= 0.02
     assert replanned.t_hit != old.t_hit
@@ -44,5 +46,5 @@ def test_gravity_switched_off_mid_flight_replans_and_the_next_touch_succeeds(mon
     match.seek(TOGGLE)
     monkeypatch.setattr(match.strategy, "replan", lambda *args: [])
     match.set_param("gravity", False)
-    _, stale = _play_until_result(match, 0)
+    _, stale = _play_until_result(match, ROBOT)
     assert not stale.success

@@ -18,7 +18,7 @@ import numpy as np
 from control.ball.flight import FlightConfig
 from control.ball.impact import ImpactModel
 from control.ball.intercept import ArmTiming, HittingZone
-from control.ball.mirror import compute_launch_velocity
+from control.ball.mirror import compute_launch_velocity, compute_min_speed_time
 
 _REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
 """Sample times of a net rebound, every 10 ms for 1.5 s [s]."""
@@ -40,10 +40,15 @@ class TargetConfig:
     """Rings of candidate net points for a feed (plus the centre)."""
     feed_sectors: int = 24
     """Candidate net points per ring for a feed."""
-    pass_height: float = 0.6
+    pass_height: float = 0.45
     """Height of the pass target above the ground [m]."""
-    pass_radius: float = 0.5
-    """Distance of the pass target from the partner's base axis, toward the net [m]."""
+    pass_radius: float = 0.55
+    """Distance of the pass target from the partner's base axis [m]."""
+    pass_lean: float = 1.0
+    """Direction of the pass target from the partner's base: 0 toward the net, 1 toward the
+    striker's contact point (a shorter, softer pass) [1]."""
+    pass_arc: float = 1.0
+    """With gravity, the pass flight time as a factor of the minimum-speed shot's [1]."""
     pass_slack: float = 0.1
     """Extra time the partner gets beyond its reach time [s]."""
 
@@ -218,23 +223,32 @@ def compute_best_feed_target(
 # --- passes ---------------------------------------------------------------------------------------
 def compute_pass_target(
     *, partner: HittingZone, flight: FlightConfig, rng: np.random.Generator, flight_time: float,
-    aim_noise: float, partner_paddle=None, timing: ArmTiming | None = None,
+    aim_noise: float, partner_paddle=None, timing: ArmTiming | None = None, hit_pos=None,
     cfg: TargetConfig | None = None,
 ) -> tuple[np.ndarray, float]:  # fmt: skip
     """Aim point above the partner's hitting zone and a flight time that lets the partner get there.
 
-    The point is ``pass_radius`` from the partner's base axis toward the net, at ``pass_height``,
-    moved by a normal aim error of `aim_noise` [m]; the flight time is the preferred
-    `flight_time` [s], or longer: at least the reach time of the partner's paddle plus
-    ``pass_slack``.
+    The point is ``pass_radius`` from the partner's base axis at ``pass_height``, toward the net,
+    or, given the striker's contact point `hit_pos` [m], turned ``pass_lean`` of the way toward
+    it (a shorter pass); it is moved by a normal aim error of `aim_noise` [m]. The flight time is
+    the preferred `flight_time` [s] (with gravity and `hit_pos`: ``pass_arc`` times the
+    minimum-speed shot's, ``sqrt(2 |dp| / g)``, a high soft arc), or longer: at least the reach
+    time of the partner's paddle plus ``pass_slack``.
     """
     cfg = cfg or TargetConfig()
     timing = timing or ArmTiming()
     c = np.asarray(partner.center, dtype=float)
-    toward_net = -c / (np.linalg.norm(c) or 1.0)
-    target = np.array([*(c + cfg.pass_radius * toward_net), cfg.pass_height])
+    direction = -c / (np.linalg.norm(c) or 1.0)
+    if hit_pos is not None:
+        to_hit = np.asarray(hit_pos, dtype=float)[:2] - c
+        to_hit /= np.linalg.norm(to_hit) or 1.0
+        direction = (1.0 - cfg.pass_lean) * direction + cfg.pass_lean * to_hit
+        direction /= np.linalg.norm(direction) or 1.0
+    target = np.array([*(c + cfg.pass_radius * direction), cfg.pass_height])
     target[:2] += rng.normal(0.0, aim_noise, 2)
     T = flight_time
+    if hit_pos is not None and flight.gravity > 0:
+        T = cfg.pass_arc * compute_min_speed_time(hit_pos, target, flight.gravity)
     if partner_paddle is not None:
         T = max(T, timing.compute_reach_time(partner_paddle, target) + cfg.pass_slack)
     return target, T

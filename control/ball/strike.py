@@ -179,10 +179,12 @@ def compute_strike(
     limits: StrikeLimits | None = None,
     timing: ArmTiming | None = None,
     reference_wxyz=(1.0, 0.0, 0.0, 0.0),
+    not_before: float | None = None,
 ) -> StrikeState | NoStrike:
     """Plan `robot`'s strike of the ball on `path` to `target` in `flight_time` (None: min speed).
 
-    Tries strike times along the in-zone windows (earliest first) and flight times around the
+    Tries strike times along the in-zone windows (earliest first, none before `not_before` [s],
+    default `now`; the arm's reach time counts from `now` [s]) and flight times around the
     requested one, and returns the feasible strike nearest the request (flight-time ratio first,
     then lateness), or `NoStrike` with the most common reason. Never raises on bad input.
     """
@@ -193,7 +195,8 @@ def compute_strike(
         return NoStrike(reason=f"target not three finite numbers: {target}")
     if not path.ok:
         return NoStrike(reason=f"no predicted path ({path.end}: {path.reason})")
-    windows = [(max(lo, now), hi) for lo, hi in compute_path_windows(path, zone) if hi >= now]
+    first = now if not_before is None else max(now, not_before)
+    windows = [(max(lo, first), hi) for lo, hi in compute_path_windows(path, zone) if hi >= first]
     if not windows:
         return NoStrike(reason="the ball never enters the hitting zone")
     dt = flight.timestep or 1e-3

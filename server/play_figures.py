@@ -1,0 +1,89 @@
+"""How the play looked, counted from the event log: passes, possessions, feed returns.
+
+A possession after the serve begins when the ball, coming from a robot, lands on the net (and the
+landing is no fault); its first touch is a completed pass when the touch was meant as a pass and
+the next touch is the partner's. A feed is a spike whose ``attempt`` says ``aim: feed``; it lands
+on the net when its attempt succeeds, and it is returned when the defending team touches the ball
+next.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from sim.constants import ROBOT_TEAM, other_team
+from sim.events import (
+    Aim,
+    AttemptEvent,
+    AttemptResultEvent,
+    Event,
+    FaultEvent,
+    Intent,
+    NetEvent,
+    PointEvent,
+    RallyVoidedEvent,
+    ServeEvent,
+    Team,
+    TouchEvent,
+)
+
+
+def compute_play_figures(events: Sequence[Event]) -> dict:
+    """Passes, possessions and feed returns of `events` (see the module docstring).
+
+    Returns ``passes`` (touches meant as passes), ``possessions`` (after the serve),
+    ``possessions_touched`` (of those, the team touched the ball), ``first_touch_passes``
+    (possessions whose first touch is a completed pass), ``pass_share`` (of the touched
+    possessions), ``possessions_per_point`` (the serve's included), ``feeds_on_net`` and
+    ``feeds_returned``.
+    """
+    passes = possessions = touched = first_passes = points = 0
+    feeds_on_net = feeds_returned = 0
+    aims: dict[int, Aim | None] = {}
+    first: TouchEvent | None = None  # First touch of the current possession, until judged.
+    in_possession = False
+    awaiting: Team | None = None  # The defending team of a feed that landed on the net.
+    last_touch: TouchEvent | None = None
+    pending_net = False
+    for k, e in enumerate(events):
+        if pending_net:  # A net landing is a new possession unless it is a fault.
+            pending_net = False
+            if not (isinstance(e, FaultEvent) and e.time == events[k - 1].time):
+                possessions += 1
+                in_possession, first = True, None
+        if isinstance(e, AttemptEvent):
+            aims[e.robot] = e.aim
+        elif isinstance(e, TouchEvent):
+            passes += e.intent is Intent.PASS
+            if awaiting is not None:
+                feeds_returned += e.team is awaiting
+                awaiting = None
+            if in_possession and first is None:
+                first = e
+                touched += 1
+            elif first is not None:
+                first_passes += (
+                    first.intent is Intent.PASS and e.team is first.team and e.robot != first.robot
+                )
+                first, in_possession = None, False
+            last_touch = e
+        elif isinstance(e, NetEvent):
+            pending_net = last_touch is not None
+            first, in_possession, last_touch = None, False, None
+        elif isinstance(e, AttemptResultEvent):
+            if e.intent is Intent.SPIKE and e.success and aims.get(e.robot) is Aim.FEED:
+                feeds_on_net += 1
+                awaiting = other_team(ROBOT_TEAM[e.robot])
+        elif isinstance(e, (PointEvent, ServeEvent, RallyVoidedEvent)):
+            points += isinstance(e, PointEvent)
+            first, in_possession, last_touch, awaiting = None, False, None, None
+    return {
+        "passes": passes,
+        "possessions": possessions,
+        "possessions_touched": touched,
+        "first_touch_passes": first_passes,
+        "pass_share": round(first_passes / touched, 4) if touched else 0.0,
+        "possessions_per_point": round((possessions + points) / points, 3) if points else 0.0,
+        "feeds_on_net": feeds_on_net,
+        "feeds_returned": feeds_returned,
+    }
