@@ -29,14 +29,30 @@ from sim.events import (
 
 
 def compute_play_figures(events: Sequence[Event]) -> dict:
-    """Passes, possessions and feed returns of `events` (see the module docstring).
+    """`count_play` of `events` with its shares (`summarize_play`)."""
+    counts = count_play(events)
+    return {**counts, **summarize_play(counts)}
 
-    Returns ``passes`` (touches meant as passes), ``possessions`` (after the serve),
-    ``possessions_touched`` (of those, the team touched the ball), ``first_touch_passes``
-    (possessions whose first touch is a completed pass), ``pass_share`` (of the touched
-    possessions), ``possessions_per_point`` (the serve's included), ``feeds_on_net`` and
-    ``feeds_returned``.
-    """
+
+def summarize_play(counts: dict) -> dict:
+    """The shares of play counts (from `count_play`, or several runs' added up):
+    ``pass_share`` (first-touch passes of the touched possessions), ``possessions_per_point``
+    (the serve's included) and ``feed_return_rate`` (feeds returned of those on the net)."""
+    touched, points, feeds = counts["possessions_touched"], counts["points"], counts["feeds_on_net"]
+    return {
+        "pass_share": round(counts["first_touch_passes"] / touched, 4) if touched else 0.0,
+        "possessions_per_point": (
+            round((counts["possessions"] + points) / points, 3) if points else 0.0
+        ),
+        "feed_return_rate": round(counts["feeds_returned"] / feeds, 4) if feeds else 0.0,
+    }
+
+
+def count_play(events: Sequence[Event]) -> dict:
+    """Play counts of `events` as plain sums (see the module docstring): ``passes`` (touches
+    meant as passes), ``possessions`` (after the serve), ``possessions_touched`` (of those, the
+    team touched the ball), ``first_touch_passes`` (possessions whose first touch is a completed
+    pass), ``points``, ``feeds_on_net`` and ``feeds_returned``."""
     passes = possessions = touched = first_passes = points = 0
     feeds_on_net = feeds_returned = 0
     aims: dict[int, Aim | None] = {}
@@ -82,8 +98,7 @@ def compute_play_figures(events: Sequence[Event]) -> dict:
         "possessions": possessions,
         "possessions_touched": touched,
         "first_touch_passes": first_passes,
-        "pass_share": round(first_passes / touched, 4) if touched else 0.0,
-        "possessions_per_point": round((possessions + points) / points, 3) if points else 0.0,
+        "points": points,
         "feeds_on_net": feeds_on_net,
         "feeds_returned": feeds_returned,
     }
