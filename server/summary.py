@@ -6,6 +6,7 @@ from collections import Counter
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from server.play_figures import count_play, summarize_play
 from sim.events import (
     AttemptEvent,
     AttemptResultEvent,
@@ -16,6 +17,10 @@ from sim.events import (
     ServeEvent,
     TouchEvent,
 )
+
+_PLAY = ("passes", "possessions", "possessions_touched", "first_touch_passes", "feeds_on_net",
+         "feeds_returned")  # fmt: skip
+"""Play counts (`server.play_figures`) reported as they are."""
 
 
 def compute_summary(
@@ -67,6 +72,7 @@ def count_events(events: Sequence[Event]) -> dict[str, Any]:
         "points_on_return": sum(1 for n in per_point if n == 2),
         "voided_rallies": sum(1 for e in events if isinstance(e, RallyVoidedEvent)),
         "point_reasons": Counter(p.reason for p in points),
+        **count_play(events),
     }
 
 
@@ -100,6 +106,8 @@ def summarize_counts(
         "points_on_serve": counts["points_on_serve"],
         "points_on_return": counts["points_on_return"],
         "voided_rallies": counts["voided_rallies"],
+        **{k: counts[k] for k in _PLAY},
+        **summarize_play(counts),
         "point_reasons": dict(counts["point_reasons"].most_common()),
         "sim_seconds": round(sim_seconds, 3),
         "wall_seconds": round(wall_seconds, 3),
