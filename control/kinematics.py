@@ -15,6 +15,9 @@ and dynamics equal MuJoCo's. Two kinds of model are built:
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -155,6 +158,7 @@ class ArenaKinematics:
         rows, cols = np.arange(NQ)[None, :, None], np.arange(NQ)[None, None, :]
         self._minv_idx = ((blocks + rows) * n * NQ + blocks + cols).reshape(-1)
         self._slices = [slice(NQ * i, NQ * (i + 1)) for i in range(n)]
+        self._all_arms = tuple(range(n))
         self._zero_acc = np.zeros(n * NQ)
         self.minv = np.zeros((n, NQ, NQ))
         """Inverse joint-space inertia of each arm (armature included), shape (4, 7, 7) [1/(kg m^2)]."""
@@ -185,7 +189,9 @@ class ArenaKinematics:
     # --- validation --------------------------------------------------------------------------
     @staticmethod
     def _check_q(q, name: str = "q") -> np.ndarray:
-        return check_vector(name, q, NQ)
+        # What planning passes, a finite float64 array of shape (7,), is returned as is at once.
+        fast = type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (NQ,)
+        return q if fast and math.isfinite(q.dot(q)) else check_vector(name, q, NQ)
 
     # --- one arm (planning, tests) -----------------------------------------------------------
     def update_gravity(self, on: bool) -> None:
@@ -252,16 +258,15 @@ class ArenaKinematics:
         return acc.vector.copy()
 
     # --- all arms, the control hot path ------------------------------------------------------
-    def update_kinematics(self, q: np.ndarray, dq: np.ndarray) -> None:
-        """Fill `jacobian`, `paddle_pose` and `bias_acc` of all four arms (not `minv`, `bias`).
-
-        Same layout as `update_dynamics`; about a third of its cost.
+    def update_kinematics(self, q: np.ndarray, dq: np.ndarray, arms: Sequence[int] = ()) -> None:
+        """Fill `jacobian`, `paddle_pose` and `bias_acc` of the arms `arms` (empty: all four; the
+        others' entries are left as they were; never `minv`, `bias`). Layout of `update_dynamics`.
         """
         model, data = self.model, self.data
         q, dq = q.reshape(-1), dq.reshape(-1)
-        pin.computeJointJacobians(model, data, q)
         pin.forwardKinematics(model, data, q, dq, self._zero_acc)
-        self._update_frames()
+        pin.computeJointJacobians(model, data)  # From the placements just computed.
+        self._update_frames(arms or self._all_arms)
 
     def update_dynamics(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Fill `minv`, `bias`, `jacobian`, `paddle_pose` and `bias_acc` of all four arms.
@@ -280,19 +285,15 @@ class ArenaKinematics:
         # acceleration) for the paddles' Jdot qdot (RNEA does not leave data.a set).
         self.bias.reshape(-1)[:] = pin.nonLinearEffects(model, data, q, dq)
         pin.forwardKinematics(model, data, q, dq, self._zero_acc)
-        self._update_frames()
+        self._update_frames(self._all_arms)
 
-    def _update_frames(self) -> None:
+    def _update_frames(self, arms: Sequence[int]) -> None:
         model, data = self.model, self.data
-        jac, pose, acc, o_m_f, cols = (
-            self.jacobian,
-            self.paddle_pose,
-            self.bias_acc,
-            data.oMf,
-            self._slices,
-        )
+        jac, pose, acc, o_m_f = self.jacobian, self.paddle_pose, self.bias_acc, data.oMf
+        cols, frames = self._slices, self._frames
         frame_jacobian, frame_acc = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
-        for i, frame in enumerate(self._frames):
+        for i in arms:
+            frame = frames[i]
             jac[i] = frame_jacobian(model, data, frame, _LWA)[:, cols[i]]  # also sets oMf[frame]
             pose[i] = o_m_f[frame].homogeneous
             acc[i] = frame_acc(model, data, frame, _LWA).vector

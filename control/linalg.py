@@ -1,4 +1,5 @@
-"""Linear solves in numpy for the control hot path: numpy's batched solver without its checks."""
+"""Linear solves and clips in numpy for the control hot path: numpy's own kernels without the
+Python checks and dispatch around them."""
 
 from __future__ import annotations
 
@@ -24,3 +25,22 @@ try:
     from numpy.linalg._umath_linalg import solve1 as solve_linear
 except ImportError:  # pragma: no cover - numpy layout change
     solve_linear = _solve_checked
+
+
+def _clip_checked(
+    x: np.ndarray, lo: np.ndarray, hi: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
+    """`clip` through the public API (when numpy's ufunc is not there)."""
+    return np.clip(x, lo, hi, out=out)
+
+
+# clip(x, lo, hi, out=None): ``min(max(x, lo), hi)`` elementwise, NaN in `x` kept (NaN-propagating
+# like np.maximum and np.minimum, unlike np.fmax and np.fmin). The ufunc behind np.clip, without
+# its ~2 us of Python dispatch; one pass instead of np.maximum then np.minimum.
+clip: Callable[..., np.ndarray] = _clip_checked
+try:
+    from numpy._core import umath as _umath
+
+    clip = getattr(_umath, "clip", _clip_checked)
+except ImportError:  # pragma: no cover - numpy layout change
+    pass

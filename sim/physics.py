@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -19,6 +20,21 @@ _BAD_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
 )
+_BAD = slice(min(map(int, _BAD_WARNINGS)), max(map(int, _BAD_WARNINGS)) + 1)
+assert _BAD.stop - _BAD.start == len(_BAD_WARNINGS), "the bad-state warnings are consecutive"
+
+
+def _is_all_finite(values: np.ndarray) -> bool:
+    """Whether every entry of the 1-D `values` is finite (one dot product, else entry by entry)."""
+    return math.isfinite(values.dot(values)) or bool(np.isfinite(values).all())
+
+
+def _block_view(array: np.ndarray, idx: np.ndarray) -> np.ndarray | None:
+    """``array[idx]`` as a view when the (rows, cols) indices `idx` are one contiguous run."""
+    start = int(idx.flat[0])
+    if not np.array_equal(idx.reshape(-1), np.arange(start, start + idx.size)):
+        return None
+    return array[start : start + idx.size].reshape(idx.shape)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -101,6 +117,16 @@ class Physics:
         self._state_size = mujoco.mj_stateSize(m, _STATE)
         self._gravity_on = True
         self._pose_data = mujoco.MjData(m)  # Scratch for `body_poses`; never stepped.
+        # Views of MjData's arrays (never reallocated); None if an arm's entries are scattered.
+        d = self.data
+        self._ctrl_view = _block_view(d.ctrl, self.act_idx)
+        self._q_view = _block_view(d.qpos, self.qpos_idx)
+        self._dq_view = _block_view(d.qvel, self.dof_idx)
+        self._warnings = d.warning.number
+        self._qpos, self._qvel = d.qpos, d.qvel
+        self._ball_lin_vel = d.qvel[self._ball_dof : self._ball_dof + 3]
+        self._max_speed_sq = (0.999 * self.cfg.max_ball_speed) ** 2
+        self._quiet: dict[int, StepResult] = {}  # The (immutable) result of n eventless substeps.
         self.reset()
 
     # --- state -------------------------------------------------------------------------------
@@ -159,9 +185,18 @@ class Physics:
             ball_pos=self.ball_pos(),
             ball_vel=self.ball_vel(),
             ball_angvel=self.ball_angvel(),
-            arm_q=d.qpos[self.qpos_idx],
-            arm_dq=d.qvel[self.dof_idx],
+            arm_q=d.qpos[self.qpos_idx] if self._q_view is None else self._q_view.copy(),
+            arm_dq=d.qvel[self.dof_idx] if self._dq_view is None else self._dq_view.copy(),
         )
+
+    def copy_arm_state(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Copy the arms' joint positions [rad] and speeds [rad/s] into `q` and `dq`, each (4, 7)."""
+        if self._q_view is None or self._dq_view is None:
+            np.take(self.data.qpos, self.qpos_idx, out=q)
+            np.take(self.data.qvel, self.dof_idx, out=dq)
+        else:
+            q[...] = self._q_view
+            dq[...] = self._dq_view
 
     def set_ball(self, pos, vel=(0.0, 0.0, 0.0), angvel=(0.0, 0.0, 0.0)) -> None:
         """Place the ball at `pos` [m] with velocity `vel` [m/s] and spin `angvel` [rad/s]."""
@@ -203,34 +238,44 @@ class Physics:
                 what they see depends only on the state (which makes restore-and-replay exact).
         """
         m, d = self.model, self.data
-        warnings = d.warning
-        before = [warnings[w].number for w in _BAD_WARNINGS]
+        warnings = self._warnings[_BAD]  # A view: the counters of MuJoCo's bad-state warnings.
+        before = warnings.tobytes()
         events: list[ContactEvent] = []
         update = self._tracker.update
-        act_idx = self.act_idx
+        ctrl = self._ctrl_view
+        step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
         for k in range(n):
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
             if control is None:
-                mujoco.mj_step(m, d)
+                step(m, d)
             else:
-                mujoco.mj_step1(m, d)
-                d.ctrl[act_idx] = control()
-                mujoco.mj_step2(m, d)
+                step1(m, d)
+                if ctrl is None:
+                    d.ctrl[self.act_idx] = control()
+                else:
+                    ctrl[...] = control()
+                step2(m, d)
             update(d, events, t)
-            if [warnings[w].number for w in _BAD_WARNINGS] != before:
+            if warnings.tobytes() != before:
                 return StepResult(
                     events=tuple(events),
                     substeps=k + 1,
                     diverged="MuJoCo reported NaN or unstable state",
                 )
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        if not (_is_all_finite(self._qpos) and _is_all_finite(self._qvel)):
             return StepResult(events=tuple(events), substeps=n, diverged="non-finite state")
-        speed = float(np.linalg.norm(d.qvel[self._ball_dof : self._ball_dof + 3]))
-        if speed > self.cfg.max_ball_speed:
-            return StepResult(
-                events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s"
-            )
-        return StepResult(events=tuple(events), substeps=n)
+        vel = self._ball_lin_vel
+        if vel.dot(vel) > self._max_speed_sq:  # Near or over the limit: the exact test.
+            speed = float(np.linalg.norm(vel))
+            if speed > self.cfg.max_ball_speed:
+                return StepResult(
+                    events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s"
+                )
+        if events:
+            return StepResult(events=tuple(events), substeps=n)
+        if n not in self._quiet:
+            self._quiet[n] = StepResult(events=(), substeps=n)
+        return self._quiet[n]
 
     # --- snapshots ---------------------------------------------------------------------------
     def snapshot(self) -> PhysicsSnapshot:

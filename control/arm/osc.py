@@ -15,10 +15,11 @@ desired face frame, both clipped (far targets saturate instead of blowing up). `
 pushes joints back from their limits and brakes joints faster than their speed limit. The result
 is clipped to the Panda's torque limits.
 
-Non-finite values are never saturated into torques: the clips propagate NaN (``np.minimum``,
-``np.maximum``, not ``np.fmin``/``np.fmax``), so a NaN or an infinity in the state, the targets or
-Pinocchio's terms reaches the unclipped torque, which is checked before the final clip; then
-`NonFiniteControl` is raised (naming the arms and the quantities) and no torque is returned.
+Non-finite values are never saturated into torques: the clips propagate NaN (numpy's clip, like
+``np.minimum`` and ``np.maximum``, unlike ``np.fmin``/``np.fmax``), so a NaN or an infinity in the
+state, the targets or Pinocchio's terms reaches the unclipped torque, which is checked before the
+final clip; then `NonFiniteControl` is raised (naming the arms and the quantities) and no torque
+is returned.
 
 The hot path is a handful of Pinocchio calls over the 28-DoF four-arm model and ~30 numpy
 operations on (4, ., .) stacks with preallocated outputs.
@@ -33,7 +34,7 @@ import numpy as np
 from control.arm.osc_config import OscConfig
 from control.arm.paddle_targets import PaddleTargets
 from control.kinematics import NQ, ArenaKinematics
-from control.linalg import solve_linear
+from control.linalg import clip, solve_linear
 from sim import NUM_ROBOTS, Physics
 
 
@@ -59,7 +60,7 @@ def is_all_finite(values: np.ndarray) -> bool:
     One dot product: a NaN or an infinity makes ``values @ values`` non-finite; only then (or when
     squares of huge finite values overflow it) are the entries checked one by one.
     """
-    return math.isfinite(np.dot(values, values)) or bool(np.isfinite(values).all())
+    return math.isfinite(values.dot(values)) or bool(np.isfinite(values).all())
 
 
 class OperationalSpaceController:
@@ -81,16 +82,14 @@ class OperationalSpaceController:
         self._v_max = kin.speed_limits * cfg.speed_fraction
         self._gravity_on = True
         kin.update_gravity(True)
-        # Pose error: E = [Rd | pd | -I] @ B with B = [[R^T, 0], [0, 1], [0, p]] gathered from the
+        # Pose error: E = [Rd | pd | -I] @ B with B = [[R^T, 0], [0, 1], [0, p]] copied from the
         # paddle's homogeneous matrix, so E = [Rd R^T | pd - p]; then err = vec(E) @ W with the
         # stiffness folded into W (the vee of Rd R^T gives sin(angle) * axis).
-        hom = np.arange(16).reshape(4, 4)
-        self._b_idx = np.zeros((7, 4), dtype=int)
-        self._b_idx[:3, :3] = hom[:3, :3].T
-        self._b_idx[:3, 3] = 12  # zeros of the bottom row
-        self._b_idx[3, :3], self._b_idx[3, 3] = 12, 15  # (0, 0, 0, 1)
-        self._b_idx[4:, :3] = 12
-        self._b_idx[4:, 3] = hom[:3, 3]
+        self._b = np.zeros((n, 7, 4))
+        self._b[:, 3, 3] = 1.0
+        self._b_rot, self._b_pos = self._b[:, :3, :3], self._b[:, 4:, 3]  # R^T and p go here
+        pose = kin.paddle_pose  # Updated in place by `kin`: these views stay current.
+        self._pose_rot_t, self._pose_pos = pose[:, :3, :3].transpose(0, 2, 1), pose[:, :3, 3]
         w = np.zeros((12, 6))
         w[[3, 7, 11], [0, 1, 2]] = cfg.kp_pos
         half = 0.5 * cfg.kp_rot
@@ -120,7 +119,6 @@ class OperationalSpaceController:
         self._state = np.zeros((2, n, NQ))
         self._q, self._dq = self._state[0], self._state[1]
         self._dq_col = self._dq[:, :, None]
-        self._b = np.zeros((n, 7, 4))
         self._e = np.zeros((n, 3, 4))
         self._e_flat = self._e.reshape(n, 12)
         self._xt = np.zeros((n, 6, NQ))  # J M^-1
@@ -137,6 +135,11 @@ class OperationalSpaceController:
         self._row7 = np.zeros((n, 1, NQ))
         self._row7_flat = self._row7.reshape(n, NQ)
         self._s_tmp = np.zeros((2, n, NQ))
+        self._s_tmp_q, self._s_tmp_dq, self._s_ref_q = (
+            self._s_tmp[0],
+            self._s_tmp[1],
+            self._s_ref[0],
+        )
         self._tau0 = np.zeros((n, NQ))
         self._tau0_col = self._tau0[:, :, None]
         self._tau = np.zeros((n, NQ))
@@ -175,9 +178,7 @@ class OperationalSpaceController:
         """
         if physics.gravity_on != self._gravity_on:
             self.update_gravity(physics.gravity_on)
-        d = physics.data
-        np.take(d.qpos, physics.qpos_idx, out=self._q)
-        np.take(d.qvel, physics.dof_idx, out=self._dq)
+        physics.copy_arm_state(self._q, self._dq)
         return self._update(targets)
 
     def update(self, q: np.ndarray, dq: np.ndarray, targets: PaddleTargets) -> np.ndarray:
@@ -196,22 +197,21 @@ class OperationalSpaceController:
         return self._update(targets)
 
     def _update(self, targets: PaddleTargets) -> np.ndarray:
-        kin, n = self.kin, NUM_ROBOTS
+        kin = self.kin
         add, sub, mul, mm = np.add, np.subtract, np.multiply, np.matmul
-        lo, hi = np.maximum, np.minimum  # NaN-propagating, unlike np.fmax and np.fmin
         q, state, s_tmp = self._q, self._state, self._s_tmp
         kin.update_dynamics(q, self._dq)
         jac, xt, linv = kin.jacobian, self._xt, self._linv
         mm(jac, kin.minv, xt)  # J M^-1 (= (M^-1 J^T)^T, M symmetric)
         mm(xt, jac.transpose(0, 2, 1), linv)
         add(linv, self._reg, linv)
-        # Pose error, scaled by the stiffness and clipped.
+        # Pose error, scaled by the stiffness and clipped (NaN-propagating clips throughout).
         err = self._err
-        np.take(kin.paddle_pose.reshape(n, 16), self._b_idx, axis=1, out=self._b)
+        self._b_rot[...] = self._pose_rot_t
+        self._b_pos[...] = self._pose_pos
         mm(targets.pose_rows, self._b, self._e)
         mm(self._e_flat, self._w, err)
-        hi(err, self._emax, out=err)
-        lo(err, self._emin, out=err)
+        clip(err, self._emin, self._emax, out=err)
         # Desired task acceleration a* = Kp e + Kd (v_d - J dq) + a_d - Jdot dq.
         acc, tmp6 = self._acc, self._tmp6
         mm(jac, self._dq_col, self._xdot)
@@ -222,10 +222,10 @@ class OperationalSpaceController:
         sub(acc, kin.bias_acc, acc)
         # Posture torque tau0 = Kp_n (q_n - q) - Kd_n dq, and its task effect J M^-1 tau0.
         tau0 = self._tau0
-        self._s_ref[0] = targets.posture
+        self._s_ref_q[...] = targets.posture
         sub(self._s_ref, state, s_tmp)
         mul(s_tmp, self._s_gain, s_tmp)
-        add(s_tmp[0], s_tmp[1], tau0)
+        add(self._s_tmp_q, self._s_tmp_dq, tau0)
         mm(xt, self._tau0_col, self._col6)
         sub(acc, self._col6_flat, acc)
         solve_linear(linv, acc, out=self._force)
@@ -234,12 +234,11 @@ class OperationalSpaceController:
         add(self._row7_flat, tau0, tau)
         add(tau, kin.bias, tau)
         # Joint-limit push-back and over-speed brake (not projected: they protect the arm).
-        lo(state, self._s_lo, out=s_tmp)
-        hi(s_tmp, self._s_hi, out=s_tmp)
+        clip(state, self._s_lo, self._s_hi, out=s_tmp)
         sub(s_tmp, state, s_tmp)
         mul(s_tmp, self._s_guard_gain, s_tmp)
-        add(tau, s_tmp[0], tau)
-        add(tau, s_tmp[1], tau)
+        add(tau, self._s_tmp_q, tau)
+        add(tau, self._s_tmp_dq, tau)
         # Checked before the clip, which would turn an infinity into a limit torque.
         if not is_all_finite(self._tau_flat):
             message = compute_nonfinite_message(
@@ -247,8 +246,7 @@ class OperationalSpaceController:
             )
             tau.fill(np.nan)  # A stale reference to the reused buffer is no torque either.
             raise NonFiniteControl(message)
-        hi(tau, self._tau_max, out=tau)
-        lo(tau, self._tau_min, out=tau)
+        clip(tau, self._tau_min, self._tau_max, out=tau)
         return tau
 
     def _quantities(self, targets: PaddleTargets) -> dict[str, np.ndarray]:

@@ -76,7 +76,7 @@ class PaddleTracker:
             rows.append(r)
         if not rows:
             return
-        kin.update_kinematics(self._q, self._dq)
+        kin.update_kinematics(self._q, self._dq, rows)  # Only the rows' targets are used.
         np.matmul(kin.jacobian, self._dq_col, out=self._vel)
         np.matmul(kin.jacobian, self._ddq_col, out=self._acc)
         vel, acc = self._vel[:, :, 0], self._acc[:, :, 0]
