@@ -164,6 +164,7 @@ class ArenaKinematics:
         """Inverse joint-space inertia of each arm (armature included), shape (4, 7, 7) [1/(kg m^2)]."""
         self.bias = np.zeros((n, NQ))
         """Gravity + Coriolis + centrifugal torques of each arm, shape (4, 7) [N m]."""
+        self._minv_flat, self._bias_flat = self.minv.reshape(-1), self.bias.reshape(-1)
         self.jacobian = np.zeros((n, 6, NQ))
         """Paddle Jacobian (rows: linear; angular, along world axes), shape (4, 6, 7)."""
         self.paddle_pose = np.zeros((n, 4, 4))
@@ -280,20 +281,21 @@ class ArenaKinematics:
         model, data = self.model, self.data
         q, dq = q.reshape(-1), dq.reshape(-1)
         # computeMinverse also leaves oMi and the world Jacobians data.J at q.
-        np.take(pin.computeMinverse(model, data, q), self._minv_idx, out=self.minv.reshape(-1))
+        np.take(pin.computeMinverse(model, data, q), self._minv_idx, out=self._minv_flat)
         # The bias torques; then data.a = the joints' bias accelerations (zero joint
         # acceleration) for the paddles' Jdot qdot (RNEA does not leave data.a set).
-        self.bias.reshape(-1)[:] = pin.nonLinearEffects(model, data, q, dq)
+        self._bias_flat[:] = pin.nonLinearEffects(model, data, q, dq)
         pin.forwardKinematics(model, data, q, dq, self._zero_acc)
         self._update_frames(self._all_arms)
 
     def _update_frames(self, arms: Sequence[int]) -> None:
         model, data = self.model, self.data
-        jac, pose, acc, o_m_f = self.jacobian, self.paddle_pose, self.bias_acc, data.oMf
+        jac, pose, acc = self.jacobian, self.paddle_pose, self.bias_acc
         cols, frames = self._slices, self._frames
         frame_jacobian, frame_acc = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
+        placement = pin.updateFramePlacement  # oMf[frame] as the Jacobian set it; faster than oMf
         for i in arms:
             frame = frames[i]
-            jac[i] = frame_jacobian(model, data, frame, _LWA)[:, cols[i]]  # also sets oMf[frame]
-            pose[i] = o_m_f[frame].homogeneous
+            jac[i] = frame_jacobian(model, data, frame, _LWA)[:, cols[i]]
+            pose[i] = placement(model, data, frame).homogeneous
             acc[i] = frame_acc(model, data, frame, _LWA).vector

@@ -40,6 +40,8 @@ class PaddleTracker:
         self._acc = np.zeros((NUM_ROBOTS, 6, 1))
         self._dq_col = self._dq[:, :, None]
         self._ddq_col = self._ddq[:, :, None]
+        self._vel_rows, self._acc_rows = self._vel[:, :, 0], self._acc[:, :, 0]
+        self._arm_refs = [self._ref[:, r] for r in range(NUM_ROBOTS)]  # (3, 7) views
         self._rows: list[int] = []
         self._held: list[JointPlan | None] = [
             None
@@ -60,7 +62,7 @@ class PaddleTracker:
         Arms without a plan keep their targets. Plans are identified by their `robot`; a later
         plan for the same robot wins.
         """
-        ref, kin = self._ref, self.kin
+        refs, kin = self._arm_refs, self.kin
         rows = self._rows
         rows.clear()
         held = self._held
@@ -72,14 +74,14 @@ class PaddleTracker:
                 held[r] = plan
             else:
                 held[r] = None
-            plan.sample_into(t, ref[:, r])
+            plan.sample_into(t, refs[r])
             rows.append(r)
         if not rows:
             return
         kin.update_kinematics(self._q, self._dq, rows)  # Only the rows' targets are used.
         np.matmul(kin.jacobian, self._dq_col, out=self._vel)
         np.matmul(kin.jacobian, self._ddq_col, out=self._acc)
-        vel, acc = self._vel[:, :, 0], self._acc[:, :, 0]
+        vel, acc = self._vel_rows, self._acc_rows
         np.add(acc, kin.bias_acc, out=acc)
         if len(rows) == NUM_ROBOTS:
             targets.pos[:] = kin.paddle_pos
