@@ -101,7 +101,8 @@ class ArenaScene:
             for geom in body["geoms"]:
                 if geom["type"] == "plane":
                     continue  # The ground is drawn as a court below.
-                color = _TEAM_RGB.get(body["team"] or "") if "paddle" in geom["name"] else None
+                teamed = "paddle" in geom["name"] or body["name"].endswith("panda_link0")
+                color = _TEAM_RGB.get(body["team"] or "") if teamed else None  # Paddle, base.
                 rgb = color or tuple(int(255 * c) for c in geom["rgba"][:3])
                 if geom["type"] == "mesh":
                     name = geom["visual_mesh"]
