@@ -124,7 +124,9 @@ class Physics:
         self._dq_view = _block_view(d.qvel, self.dof_idx)
         self._warnings = d.warning.number
         self._qpos, self._qvel = d.qpos, d.qvel
-        self._ball_lin_vel = d.qvel[self._ball_dof : self._ball_dof + 3]
+        a, v = self._ball_qpos, self._ball_dof
+        self._ball_pos = d.qpos[a : a + 3]
+        self._ball_lin_vel, self._ball_ang_vel = d.qvel[v : v + 3], d.qvel[v + 3 : v + 6]
         self._max_speed_sq = (0.999 * self.cfg.max_ball_speed) ** 2
         self._quiet: dict[int, StepResult] = {}  # The (immutable) result of n eventless substeps.
         self.reset()
@@ -154,15 +156,15 @@ class Physics:
 
     def ball_pos(self) -> np.ndarray:
         """Ball centre, world frame, shape (3,) [m]."""
-        return self.data.qpos[self._ball_qpos : self._ball_qpos + 3].copy()
+        return self._ball_pos.copy()
 
     def ball_vel(self) -> np.ndarray:
         """Ball linear velocity, world frame, shape (3,) [m/s]."""
-        return self.data.qvel[self._ball_dof : self._ball_dof + 3].copy()
+        return self._ball_lin_vel.copy()
 
     def ball_angvel(self) -> np.ndarray:
         """Ball angular velocity, world frame, shape (3,) [rad/s]."""
-        return self.data.qvel[self._ball_dof + 3 : self._ball_dof + 6].copy()
+        return self._ball_ang_vel.copy()
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Every body's pose at the current state, world frame: positions (nbody, 3) [m] and
@@ -273,9 +275,7 @@ class Physics:
                 )
         if events:
             return StepResult(events=tuple(events), substeps=n)
-        if n not in self._quiet:
-            self._quiet[n] = StepResult(events=(), substeps=n)
-        return self._quiet[n]
+        return self._quiet.get(n) or self._quiet.setdefault(n, StepResult(events=(), substeps=n))
 
     # --- snapshots ---------------------------------------------------------------------------
     def snapshot(self) -> PhysicsSnapshot:

@@ -176,3 +176,27 @@ def test_kinematics_rejects_bad_input_when_nan_or_unknown_robot(kin):
         kin.compute_paddle_pose(4, kin.ready_q)
     with pytest.raises(ValueError, match="shape"):
         kin.compute_paddle_jacobian(0, [0.0] * 6)
+
+
+def test_update_kinematics_fills_only_the_given_arms_bit_for_bit_when_arms_named(kin):
+    """The tracker's partial update: the named arms' terms equal those of an update of all four,
+    bit for bit, and the other arms' entries are left as they were."""
+    rng = np.random.default_rng(5)
+    q = rng.uniform(kin.lower, kin.upper, size=(4, 7))
+    dq = rng.uniform(-1, 1, size=(4, 7)) * kin.speed_limits
+    kin.update_kinematics(q, dq)
+    full = [kin.jacobian.copy(), kin.paddle_pose.copy(), kin.bias_acc.copy()]
+    for buffer in (kin.jacobian, kin.paddle_pose, kin.bias_acc):
+        buffer.fill(7.0)
+    kin.update_kinematics(q, dq, (1, 3))
+    for got, want in zip((kin.jacobian, kin.paddle_pose, kin.bias_acc), full):
+        assert np.array_equal(got[[1, 3]], want[[1, 3]])
+        assert (got[[0, 2]] == 7.0).all()
+
+
+def test_kinematics_passes_finite_float_arrays_through_and_checks_the_rest(kin):
+    q = kin.ready_q.copy()
+    assert kin._check_q(q) is q
+    assert np.array_equal(kin._check_q(list(q)), q)
+    with pytest.raises(ValueError, match="finite"):
+        kin.compute_paddle_jacobian(0, np.full(7, np.inf))

@@ -195,3 +195,14 @@ def test_targets_reject_bad_input_when_nan_or_unknown_robot(setup):
     with pytest.raises(ValueError, match="robot"):
         targets.set(7, pos=[0.5, 0.5, 0.5], wxyz=[1.0, 0.0, 0.0, 0.0])
     np.testing.assert_array_equal(targets.pos, before)
+
+
+def test_linalg_clip_equals_maximum_then_minimum_and_keeps_nan():
+    from control.linalg import clip
+
+    x = np.array([np.nan, np.inf, -np.inf, -2.0, -0.0, 0.3, 2.0])
+    lo, hi = np.full(7, -1.5), np.full(7, 1.5)
+    out = np.empty(7)
+    clip(x, lo, hi, out=out)
+    expected = np.minimum(np.maximum(x, lo), hi)
+    assert np.array_equal(out, expected, equal_nan=True) and np.isnan(out[0])

@@ -120,3 +120,16 @@ def test_restore_rejects_a_snapshot_of_another_model_size(physics):
 
     with pytest.raises(ValueError, match="snapshot has"):
         physics.restore(replace(snap, state=snap.state[:-1]))
+
+
+def test_arm_state_copies_match_the_index_arrays(physics):
+    physics.data.qvel[physics.dof_idx] = np.arange(28.0).reshape(4, 7)
+    q, dq = np.zeros((4, 7)), np.zeros((4, 7))
+    physics.copy_arm_state(q, dq)
+    obs = physics.observe()
+    for got in (q, obs.arm_q):
+        assert np.array_equal(got, physics.data.qpos[physics.qpos_idx])
+    for got in (dq, obs.arm_dq):
+        assert np.array_equal(got, physics.data.qvel[physics.dof_idx])
+    obs.arm_q[:] = 9.0  # A copy: the simulation is untouched.
+    assert not np.array_equal(physics.data.qpos[physics.qpos_idx], obs.arm_q)
