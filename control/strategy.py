@@ -248,7 +248,7 @@ class Strategy:
             serve = referee.phase is Phase.SERVE_FLIGHT
         passes = 0
         if rng.random() < self.params.pass_probability:
-            passes = int(rng.integers(1, 3))
+            passes = int(rng.integers(1, self.cfg.max_passes + 1))
         intents = (_PASS,) * passes + (_SPIKE,)
         eligible = [referee.receiver] if serve else list(team_robots(team))
         return self._plan_touch(obs, eligible, intents[0], intents[1:], rng)

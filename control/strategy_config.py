@@ -33,6 +33,9 @@ class StrategyConfig:
     """Arm reaction time assumed by the intercept [s]."""
     arm_speed: float = 1.2
     """Average paddle speed assumed by the intercept [m/s]."""
+    max_passes: int = 1
+    """Most passes in a possession's plan (drawn from 1 to this): 1 is a pass, then the
+    partner's spike; a second pass (2) is one the arm makes far less often."""
     pass_window_points: tuple[float, ...] = (0.3, 0.5, 0.7, 0.15, 0.85, 0.0)
     """Strike times tried for a pass, in order: fractions of the in-zone window from the
     earliest intercept to the window's end (the contact is easier inside it)."""
@@ -51,3 +54,5 @@ class StrategyConfig:
     def __post_init__(self) -> None:
         if not 0.0 <= self.kill_probability <= 1.0:
             raise ValueError(f"`kill_probability` must be in [0, 1], got {self.kill_probability}")
+        if self.max_passes not in (1, 2):
+            raise ValueError(f"`max_passes` must be 1 or 2, got {self.max_passes!r}")

@@ -7,8 +7,8 @@ import pytest
 from server.match import Match, MatchConfig
 from sim.events import AttemptEvent, AttemptResultEvent, ParamChangeEvent
 
-TOGGLE = 7.375
-"""A moment of seed 1's game when robot 3 is about to serve, 0.14 s before its planned strike
+TOGGLE = 6.575
+"""A moment of seed 1's game when robot 3 is about to serve, 0.12 s before its planned strike
 (found by trying, every 25 ms, the last 0.45 s before each planned strike of the first 40 s; most
 balls flown straight after gravity goes off are out of every robot's reach or never reach the
 net, and such a ball now ends the point at once)."""
