@@ -121,7 +121,9 @@ def test_the_timeline_slider_and_the_arrow_keys_seek(served):
 
 def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     browser, first, game, url = served
-    others = [open_counted_page(browser, url) for _ in range(2)]
+    # Small pages: software WebGL draws every page on the CPU, and three full ones starve a
+    # loaded machine's main threads.
+    others = [open_counted_page(browser, url, viewport=(640, 400)) for _ in range(2)]
     try:
         game.wait(lambda g: g["running"])
         deadline = time.monotonic() + 120
@@ -135,7 +137,7 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
         click(others[1].get_by_role("button", name="Pause"))
         game.wait(lambda g: not g["running"])
         for page in (first, others[0]):  # The pause made in the third page shows in the others.
-            page.get_by_role("button", name="Resume").wait_for(timeout=60_000)
+            page.get_by_role("button", name="Resume").wait_for(timeout=180_000)
         click(first.get_by_role("button", name="Resume"))
         game.wait(lambda g: g["running"])
     finally:
