@@ -43,6 +43,7 @@ class Viewer:
         self.stats = StreamStats()
         self.away = False
         self.stats_every, self._stats_at = stats_every, time.monotonic()
+        self._error_at = -np.inf
         self._pending: str | None = None  # A match to (re)link in the loop.
         self._notes: dict[int, viser.NotificationHandle] = {}
         self.link = MatchLink(session, match_id, self._on_event, wait=wait)
@@ -169,36 +170,42 @@ class Viewer:
         is set."""
         shown_state, shown_game, shown_log, shown_matches = None, None, None, None
         while not stop.is_set():
-            if self._pending is not None:
-                match_id, self._pending = self._pending, None
-                self._relink(match_id)
-            state, game = self.link.state, self.link.game
-            with self.lock:
-                log, attempts, self.attempts = tuple(self.log), self.attempts, []
-            if state is not None and state is not shown_state:
-                self._show_state(state)
-                shown_state = state
-            if state is not None:
-                for attempt in attempts:
-                    team = _team(self.link.scene, attempt["robot"])
-                    gravity = bool(game and game["params"]["gravity"])
-                    self.overlay.update_plan(attempt, team, state.ball_pos, state.ball_vel,
-                                             state.time, gravity)  # fmt: skip
-            if game is not None and (game is not shown_game or self.away):
-                self.controls.sync(game, away=self.away)
-                shown_game = game
-            if log != shown_log:
-                self.controls.show_log(log)
-                shown_log = log
-            matches = self.directory.alive
-            if matches != shown_matches:
-                self.controls.show_matches(matches, self.match_id)
-                shown_matches = matches
-            browsers = len(self.server.get_clients())
-            self.stats.show(self.controls.stats, browsers)
-            if self.stats_every > 0 and time.monotonic() - self._stats_at >= self.stats_every:
-                self._stats_at = time.monotonic()
-                print(f"viewer: {self.stats.describe(browsers)}", file=sys.stderr, flush=True)
+            try:
+                if self._pending is not None:
+                    match_id, self._pending = self._pending, None
+                    self._relink(match_id)
+                state, game = self.link.state, self.link.game
+                with self.lock:
+                    log, attempts, self.attempts = tuple(self.log), self.attempts, []
+                if state is not None and state is not shown_state:
+                    self._show_state(state)
+                    shown_state = state
+                if state is not None:
+                    for attempt in attempts:
+                        team = _team(self.link.scene, attempt["robot"])
+                        gravity = bool(game and game["params"]["gravity"])
+                        self.overlay.update_plan(attempt, team, state.ball_pos, state.ball_vel,
+                                                 state.time, gravity)  # fmt: skip
+                if game is not None and (game is not shown_game or self.away):
+                    self.controls.sync(game, away=self.away)
+                    shown_game = game
+                if log != shown_log:
+                    self.controls.show_log(log)
+                    shown_log = log
+                matches = self.directory.alive
+                if matches != shown_matches:
+                    self.controls.show_matches(matches, self.match_id)
+                    shown_matches = matches
+                browsers = len(self.server.get_clients())
+                self.stats.show(self.controls.stats, browsers)
+                if self.stats_every > 0 and time.monotonic() - self._stats_at >= self.stats_every:
+                    self._stats_at = time.monotonic()
+                    print(f"viewer: {self.stats.describe(browsers)}", file=sys.stderr, flush=True)
+            except Exception as exc:  # A bad message or a client's hiccup never stops the viewer.
+                if time.monotonic() - self._error_at > 5.0:
+                    self._error_at = time.monotonic()
+                    print(f"spikeball view: {type(exc).__name__}: {exc} (going on)",
+                          file=sys.stderr, flush=True)  # fmt: skip
             self.link.fresh.wait(timeout=1.0 / rate)  # Until a message arrives.
             self.link.fresh.clear()
 
