@@ -118,7 +118,7 @@ def press(page, key: str, game: GameClient, predicate, seconds: float = 20.0) ->
 def click(locator) -> None:
     """A click delivered as a DOM event: with software WebGL the page's main thread is busy
     drawing, and Playwright's pointer click can wait on it for longer than its timeout."""
-    locator.dispatch_event("click", timeout=60_000)
+    locator.dispatch_event("click", timeout=120_000)
 
 
 def pixels(page) -> np.ndarray:

@@ -123,7 +123,7 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     browser, first, game, url = served
     # Small pages: software WebGL draws every page on the CPU, and three full ones starve a
     # loaded machine's main threads.
-    others = [open_counted_page(browser, url, viewport=(640, 400)) for _ in range(2)]
+    others = [open_counted_page(browser, url, viewport=(960, 600)) for _ in range(2)]
     try:
         game.wait(lambda g: g["running"])
         deadline = time.monotonic() + 120
@@ -134,9 +134,9 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
                 break
             time.sleep(1.0)
         assert min(counts) > 10, f"scene updates in the last 3 s of each page: {counts}"
-        click(others[1].get_by_role("button", name="Pause"))
+        click(first.get_by_role("button", name="Pause"))
         game.wait(lambda g: not g["running"])
-        for page in (first, others[0]):  # The pause made in the third page shows in the others.
+        for page in others:  # The pause made in the first page shows in the others.
             page.get_by_role("button", name="Resume").wait_for(timeout=180_000)
         click(first.get_by_role("button", name="Resume"))
         game.wait(lambda g: g["running"])
