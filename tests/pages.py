@@ -7,7 +7,6 @@ import io
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -17,6 +16,7 @@ import pytest
 
 from server.bench.viewer import CHROMIUM_ARGS, find_chromium
 from server.wire import MatchKeys, ZenohConfig, open_session
+from server.wire.session import free_port  # noqa: F401  (re-exported for the browser tests)
 
 CHROMIUM = find_chromium()
 
@@ -36,12 +36,6 @@ def require_chromium() -> str:
 def launch(p):
     """Headless Chromium from the system (a browser download never happens)."""
     return p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def start(*args: str) -> subprocess.Popen:

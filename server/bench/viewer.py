@@ -15,7 +15,6 @@ import json
 import os
 import re
 import shutil
-import socket
 import statistics
 import subprocess
 import sys
@@ -23,6 +22,7 @@ import threading
 import time
 from dataclasses import dataclass
 
+from server.wire.session import free_port
 from sim.config import check_count, check_range
 
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
@@ -123,12 +123,6 @@ class BenchViewer:
         check_range("seconds", self.seconds, 2.0, 600.0)
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _cpu_seconds(pid: int) -> float:
     fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
@@ -142,7 +136,7 @@ def run_bench_viewer(cmd: BenchViewer) -> int:
         return 2
     from playwright.sync_api import sync_playwright
 
-    zport, wport, match_id = _free_port(), _free_port(), f"bench-viewer-{os.getpid()}"
+    zport, wport, match_id = free_port(), free_port(), f"bench-viewer-{os.getpid()}"
     endpoint = f"tcp/127.0.0.1:{zport}"
     python = [sys.executable, "-m", "server"]
     match = subprocess.Popen([*python, "match", "--listen", endpoint, "--match-id", match_id,

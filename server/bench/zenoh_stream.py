@@ -10,12 +10,12 @@ wall time spent encoding and putting messages.
 from __future__ import annotations
 
 import json
-import socket
 import subprocess
 import sys
 import time
 from dataclasses import dataclass
 
+from server.wire.session import free_port
 from sim.config import check_count, check_range
 
 
@@ -37,12 +37,6 @@ class BenchZenoh:
         check_count("seed", self.seed, 0, 2**63 - 1)
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def run_bench_zenoh(cmd: BenchZenoh) -> int:
     """Serve a match, measure it and the subscriber process, print figures and one JSON line."""
     from server.match_config import MatchConfig
@@ -50,7 +44,7 @@ def run_bench_zenoh(cmd: BenchZenoh) -> int:
     from server.wire.session import ZenohConfig, open_session
     from sim.params import MatchParams
 
-    port = _free_port()
+    port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     session = open_session(ZenohConfig(listen=(endpoint,)))
     cfg = MatchConfig(seed=cmd.seed, games=10_000, params=MatchParams(realtime_factor=1.0))

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from server.viewer.scene import TEAM_RGB
+
 GRAVITY = np.array([0.0, 0.0, -9.81])
 """Gravity when the game's ``gravity`` parameter is on [m/s^2]."""
-
-_TEAM_RGB = {"red": (214, 48, 49), "blue": (9, 132, 227)}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -133,7 +133,7 @@ class Overlay:
         intercept = np.asarray(attempt["intercept"], dtype=float)
         points = compute_predicted_path(np.asarray(pos, dtype=float), np.asarray(vel, dtype=float),
                                         g, attempt["t_hit"] - time, intercept, self.net)  # fmt: skip
-        rgb = _TEAM_RGB.get(team, (255, 255, 255))
+        rgb = TEAM_RGB.get(team, (255, 255, 255))
         scene = self.server.scene
         segments = np.stack([points[:-1], points[1:]], axis=1).astype(np.float32)
         self._plan_handles = [

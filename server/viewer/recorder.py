@@ -8,7 +8,6 @@ free port) and records those poses into it, so that the live page is never distu
 from __future__ import annotations
 
 import collections
-import socket
 import threading
 from collections.abc import Callable
 
@@ -16,12 +15,7 @@ import numpy as np
 import viser
 
 from server.viewer.scene import ArenaScene
-
-
-def _free_port(host: str) -> int:
-    with socket.socket() as s:
-        s.bind((host, 0))
-        return s.getsockname()[1]
+from server.wire.session import free_port
 
 
 class Recorder:
@@ -57,7 +51,7 @@ class Recorder:
             frames = list(self._frames)
         if not frames:
             raise RuntimeError("nothing to export yet: no poses have arrived")
-        server = viser.ViserServer(host="127.0.0.1", port=_free_port("127.0.0.1"), verbose=False)
+        server = viser.ViserServer(host="127.0.0.1", port=free_port("127.0.0.1"), verbose=False)
         try:
             arena = ArenaScene(server, scene, fetch_mesh)
             server.scene.set_up_direction("+z")

@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 import viser
 
-_TEAM_RGB = {"red": (214, 48, 49), "blue": (9, 132, 227)}
+TEAM_RGB = {"red": (214, 48, 49), "blue": (9, 132, 227)}
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -102,7 +102,7 @@ class ArenaScene:
                 if geom["type"] == "plane":
                     continue  # The ground is drawn as a court below.
                 teamed = "paddle" in geom["name"] or body["name"].endswith("panda_link0")
-                color = _TEAM_RGB.get(body["team"] or "") if teamed else None  # Paddle, base.
+                color = TEAM_RGB.get(body["team"] or "") if teamed else None  # Paddle, base.
                 rgb = color or tuple(int(255 * c) for c in geom["rgba"][:3])
                 if geom["type"] == "mesh":
                     name = geom["visual_mesh"]

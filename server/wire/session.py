@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import socket
 import time
 from dataclasses import dataclass
 
@@ -68,3 +69,10 @@ def open_session(cfg: ZenohConfig, *, wait: float = 10.0) -> zenoh.Session:
                 raise RuntimeError(f"cannot listen on {where}: the port is taken") from None
             where = ", ".join(cfg.listen + cfg.connect) or "no endpoint"
             raise RuntimeError(f"cannot open the Zenoh session ({where}): {text}") from None
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port nobody listens on at `host` now (for tests, benchmarks and private servers)."""
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
