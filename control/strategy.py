@@ -258,7 +258,8 @@ class Strategy:
                     abandon: bool = False, **kwargs) -> list[AttemptEvent]:  # fmt: skip
         """Start planning the touch (`TouchPlanner.plan_touch_steps`, replacing any being
         planned) and take its first step now. `abandon`: if nothing works, drop the current plan."""
-        steps = self.touch.plan_touch_steps(obs, eligible, intent, rest, rng, **kwargs)
+        steps = self.touch.plan_touch_steps(obs, eligible, intent, rest, rng,
+                                            plans=self.state.plans, **kwargs)  # fmt: skip
         self._pending = _Pending(steps=steps, decided_at=obs.time, abandon=abandon)
         return self.continue_planning(obs)
 

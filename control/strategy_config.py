@@ -23,7 +23,9 @@ class StrategyConfig:
     """Flight time of a spike to the net at ball speed 1 [s]."""
     pass_time: float = 0.6
     """Preferred flight time of a pass [s]."""
-    kill_probability: float = 0.15
+    float_pass_time: float = 0.45
+    """The same without gravity, where a pass flies straight at constant speed [s]."""
+    kill_probability: float = 0.3
     """Share of spikes aimed away from both opponents; the others feed an opponent's zone."""
     flight_time_factors: tuple[float, ...] = (1.0, 1.3, 1.6)
     """Flight times tried (factors of the wanted one) until the arm accepts a strike."""
@@ -39,10 +41,19 @@ class StrategyConfig:
     pass_window_points: tuple[float, ...] = (0.3, 0.5, 0.7, 0.15, 0.85, 0.0)
     """Strike times tried for a pass, in order: fractions of the in-zone window from the
     earliest intercept to the window's end (the contact is easier inside it)."""
-    pass_time_factors: tuple[float, ...] = (1.0,)
+    float_pass_window_points: tuple[float, ...] = (0.0, 0.15, 0.3, 0.5, 0.7, 0.85)
+    """The same without gravity: the ball crosses the zone in a straight line at constant
+    speed, so the earliest strike comes first (a later one only makes the point longer)."""
+    float_serve_delay: float = 0.2
+    """Without gravity the tossed ball waits in the air: the serve's strike delays are this much
+    later [s]."""
+    pass_time_factors: tuple[float, ...] = (1.0, 1.3, 0.8)
     """Flight times tried for a pass (factors of the wanted one)."""
-    pass_tries: int = 6
+    pass_tries: int = 12
     """Most (strike time, flight time) pairs tried for a pass before falling back to a spike."""
+    partner_checks: int = 3
+    """A pass is made only if the partner can spike it: flight times of that spike tried (the
+    first of `flight_time_factors`), each one arm plan."""
     replan_error: float = 0.02
     """Re-plan when the ball strays this far from where the strike expects it [m]."""
     pass_replan_error: float = 0.05

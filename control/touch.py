@@ -8,7 +8,7 @@ strategy (`control.strategy`) decides who should try, with what intent, and when
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -139,7 +139,8 @@ class TouchPlanner:
             paddle = self.kin.compute_paddle_pose(mate, obs.arm_q[mate].copy())[0]
             target, T = compute_pass_target(
                 partner=self.zones[mate], flight=self.flight, rng=rng,
-                flight_time=self.cfg.pass_time, aim_noise=p.aim_noise, partner_paddle=paddle,
+                flight_time=self.cfg.pass_time if p.gravity else self.cfg.float_pass_time,
+                aim_noise=p.aim_noise, partner_paddle=paddle,
                 timing=self.timing, hit_pos=hit_pos,
             )  # fmt: skip
             return target, T, None
@@ -176,13 +177,16 @@ class TouchPlanner:
         feed: int | None = None,
         path=None,
         not_before: float | None = None,
+        plans: Sequence[JointPlan] | None = None,
     ) -> Iterator[PlannedTouch | None]:
         """The touch of the first of `eligible` to reach the ball (no earlier than `not_before`
         [s], e.g. the net contact an opponent must wait for), planned step by step.
 
         Yields ``None`` once the target is chosen and after each arm plan that failed (the
-        expensive steps, ~10 ms each) and the `PlannedTouch` when one works; ends without one when nothing works. A caller may run one
-        step per tick, so that planning never holds a tick for long.
+        expensive steps, ~10 ms each) and the `PlannedTouch` when one works; ends without one
+        when nothing works. A caller may run one step per tick, so that planning never holds a
+        tick for long. `plans`: the arms' current joint plans (a pass's partner is checked from
+        where its plan has it when the pass leaves; default: where it is now, at rest).
         """
         path = path or self.predict(obs)
         now = obs.time if not_before is None else max(obs.time, not_before)
@@ -198,17 +202,29 @@ class TouchPlanner:
         order.sort(key=lambda item: item[0])
         if not order:
             self.failures[f"{intent.value}: no intercept ({path.end})"] += 1
-        for _, robot, icpt in order:
-            for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
+        # A pass is tried by each robot in turn before anyone falls back to a spike.
+        for choice in (intent, _SPIKE) if intent == _PASS else (intent,):
+            for _, robot, icpt in order:
                 for step in self._try_strikes(
-                    obs, path, paddles, robot, icpt, choice, rest, rng, feed, now
+                    obs, path, paddles, robot, icpt, choice, rest, rng, feed, now, plans
                 ):
                     yield step
                     if step is not None:
                         return
 
     def _try_strikes(
-        self, obs, path, paddles, robot, icpt, intent: Intent, rest, rng, feed, earliest: float
+        self,
+        obs,
+        path,
+        paddles,
+        robot,
+        icpt,
+        intent: Intent,
+        rest,
+        rng,
+        feed,
+        earliest: float,
+        plans,
     ) -> Iterator[PlannedTouch | None]:
         """`robot`'s strike with `intent` no earlier than `earliest` [s], trying delays and flight
         times: ``None`` after each failed arm plan, then the touch if one works."""
@@ -220,7 +236,7 @@ class TouchPlanner:
         q, dq = obs.arm_q[robot].copy(), obs.arm_dq[robot].copy()
         delays = self.cfg.strike_delays
         if intent == _SERVE and not self.params.gravity:  # The ball waits in the air: take time.
-            delays = tuple(d + 0.4 for d in delays)
+            delays = tuple(d + self.cfg.float_serve_delay for d in delays)
         # (arm reach counted from, earliest strike time, flight time factor)
         tries = [(earliest + d, earliest + d, f) for d in delays
                  for f in self.cfg.flight_time_factors]  # fmt: skip
@@ -229,7 +245,9 @@ class TouchPlanner:
             # the in-zone window after the earliest intercept, where the contact is easier.
             lo = max(earliest, icpt.time)
             span = max(icpt.window[1] - lo, 0.0)
-            tries = [(earliest, lo + x * span, f) for x in self.cfg.pass_window_points
+            points = (self.cfg.pass_window_points if self.params.gravity
+                      else self.cfg.float_pass_window_points)  # fmt: skip
+            tries = [(earliest, lo + x * span, f) for x in points
                      for f in self.cfg.pass_time_factors][: self.cfg.pass_tries]  # fmt: skip
         for reach_from, not_before, factor in tries:
             strike = compute_strike(
@@ -248,6 +266,55 @@ class TouchPlanner:
                 self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
                 yield None
                 continue
+            if intent == _PASS:
+                yield None  # The partner's strike of this pass is checked in the next steps.
+                if not (yield from self._partner_takes(obs, strike, robot, plans)):
+                    self.failures["pass: the partner could not play it"] += 1
+                    continue
             yield PlannedTouch(robot=robot, intent=intent, rest=tuple(rest), plan=plan,
                                strike=strike, aim=aim)  # fmt: skip
             return
+
+    def _partner_takes(
+        self, obs, strike: StrikeState, passer: int, plans
+    ) -> Generator[None, None, bool]:
+        """Whether `passer`'s partner can spike the pass `strike` sends (its predicted flight from
+        the paddle, a feed of the opponents without aim noise, the partner's arm from where its
+        plan in `plans` has it then, or at rest where it is now): ``None`` after each failed arm
+        plan; the answer is the generator's return value.
+        The match's random generator is not drawn from (the target has no noise)."""
+        mate = partner(passer)
+        path = compute_flight(strike.exit_pos, strike.ball_vel_out, cfg=self.flight,
+                              t0=strike.t_exit, replay=self.replay)  # fmt: skip
+        if plans is not None:
+            q, dq, _ = plans[mate].sample(strike.t_exit)
+        else:
+            q, dq = obs.arm_q[mate].copy(), np.zeros_like(obs.arm_dq[mate])
+        paddle = self.kin.compute_paddle_pose(mate, q)[0]
+        icpt = compute_intercept(path, self.zones, now=strike.t_exit, eligible=[mate],
+                                 paddles=[paddle if r == mate else None for r in range(NUM_ROBOTS)],
+                                 timing=self.timing)  # fmt: skip
+        if icpt is None:
+            return False
+        T = self.cfg.spike_time / self.params.ball_speed
+        target = compute_best_feed_target(
+            icpt.pos, zones=[self.zones[r] for r in opponents(mate)], flight_time=T,
+            net=self.net_model, flight=self.flight, rng=np.random.default_rng(0), aim_noise=0.0,
+        )  # fmt: skip
+        for factor in self.cfg.flight_time_factors[: self.cfg.partner_checks]:
+            mate_strike = compute_strike(
+                path, robot=mate, zone=self.zones[mate], target=target, flight_time=T * factor,
+                now=strike.t_exit, paddle=self.paddle_model, flight=self.flight,
+                paddle_pos=paddle, timing=self.timing,
+            )  # fmt: skip
+            if isinstance(mate_strike, NoStrike):
+                continue
+            plan = self.planner.plan_strike(
+                mate, q, dq, now=strike.t_exit, t_hit=mate_strike.t_hit,
+                face_pos=mate_strike.face_pos, normal=mate_strike.normal,
+                paddle_speed=mate_strike.paddle_speed, ready_q=self.ready_q,
+            )  # fmt: skip
+            if not isinstance(plan, PlanFailure):
+                return True
+            yield None
+        return False

@@ -4,7 +4,8 @@ A possession after the serve begins when the ball, coming from a robot, lands on
 landing is no fault); its first touch is a completed pass when the touch was meant as a pass and
 the next touch is the partner's. A feed is a spike whose ``attempt`` says ``aim: feed``; it lands
 on the net when its attempt succeeds, and it is returned when the defending team touches the ball
-next.
+next. A point lasts from its first serve (the toss) to the point's event; a voided rally's time
+is left out (its point is served again).
 """
 
 from __future__ import annotations
@@ -37,7 +38,8 @@ def compute_play_figures(events: Sequence[Event]) -> dict:
 def summarize_play(counts: dict) -> dict:
     """The shares of play counts (from `count_play`, or several runs' added up):
     ``pass_share`` (first-touch passes of the touched possessions), ``possessions_per_point``
-    (the serve's included) and ``feed_return_rate`` (feeds returned of those on the net)."""
+    (the serve's included), ``feed_return_rate`` (feeds returned of those on the net) and
+    ``mean_point_seconds`` (first serve to point) [s]."""
     touched, points, feeds = counts["possessions_touched"], counts["points"], counts["feeds_on_net"]
     return {
         "pass_share": round(counts["first_touch_passes"] / touched, 4) if touched else 0.0,
@@ -45,6 +47,7 @@ def summarize_play(counts: dict) -> dict:
             round((counts["possessions"] + points) / points, 3) if points else 0.0
         ),
         "feed_return_rate": round(counts["feeds_returned"] / feeds, 4) if feeds else 0.0,
+        "mean_point_seconds": round(counts["point_seconds"] / points, 3) if points else 0.0,
     }
 
 
@@ -61,6 +64,7 @@ def count_play(events: Sequence[Event]) -> dict:
     awaiting: Team | None = None  # The defending team of a feed that landed on the net.
     last_touch: TouchEvent | None = None
     pending_net = False
+    point_seconds, point_start = 0.0, None
     for k, e in enumerate(events):
         if pending_net:  # A net landing is a new possession unless it is a fault.
             pending_net = False
@@ -92,6 +96,13 @@ def count_play(events: Sequence[Event]) -> dict:
                 awaiting = other_team(ROBOT_TEAM[e.robot])
         elif isinstance(e, (PointEvent, ServeEvent, RallyVoidedEvent)):
             points += isinstance(e, PointEvent)
+            if isinstance(e, ServeEvent) and point_start is None:
+                point_start = e.time
+            elif isinstance(e, PointEvent) and point_start is not None:
+                point_seconds += e.time - point_start
+                point_start = None
+            elif isinstance(e, RallyVoidedEvent):
+                point_start = None
             first, in_possession, last_touch, awaiting = None, False, None, None
     return {
         "passes": passes,
@@ -101,4 +112,5 @@ def count_play(events: Sequence[Event]) -> dict:
         "points": points,
         "feeds_on_net": feeds_on_net,
         "feeds_returned": feeds_returned,
+        "point_seconds": round(point_seconds, 6),
     }

@@ -19,7 +19,7 @@ from sim.events import (
 )
 
 _PLAY = ("passes", "possessions", "possessions_touched", "first_touch_passes", "feeds_on_net",
-         "feeds_returned")  # fmt: skip
+         "feeds_returned", "point_seconds")  # fmt: skip
 """Play counts (`server.play_figures`) reported as they are."""
 
 

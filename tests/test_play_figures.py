@@ -60,5 +60,7 @@ def test_possessions_first_touch_passes_and_feed_returns_are_what_the_log_says()
     assert figures["pass_share"] == 0.5
     assert figures["possessions_per_point"] == 4.0  # The serve's and three more, one point.
     assert figures["feeds_on_net"] == 1 and figures["feeds_returned"] == 1  # The kill is no feed.
+    # From the toss at 0.5 s to the point at 3.5 s; the unfinished point after it does not count.
+    assert figures["point_seconds"] == 3.0 and figures["mean_point_seconds"] == 3.0
     summary = compute_summary(LOG, scores=[(1, 0)], sim_seconds=5.0, wall_seconds=1.0)
     assert {k: summary[k] for k in figures} == figures
