@@ -297,4 +297,4 @@ class Match:
                 self.tick()
         finally:
             self._publish = publish
-            self.timeline.end_replay()
+            self.timeline.end_replay(self.tick_count)

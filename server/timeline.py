@@ -3,8 +3,9 @@
 A seek restores the keyframe before the target and re-simulates to it; the commands applied in
 that stretch are part of the timeline and are applied again at the same ticks, so the match is
 exactly as it was then. Commands submitted but not applied yet wait through a seek and are applied
-at the first tick after it. Commands after the seek target belong to the future that the seek
-discards.
+at the first tick after it. The commands of the tick that starts at the seek target are applied
+again when that tick runs (a seek to the very moment of a change keeps it, as a fresh run from
+there would have it); those of later ticks belong to the future that the seek discards.
 """
 
 from __future__ import annotations
@@ -68,7 +69,11 @@ class Timeline:
         self.applied = keep
         self._in_replay = True
 
-    def end_replay(self) -> None:
-        """The seek reached its target: commands not replayed are the discarded future."""
+    def end_replay(self, next_tick: int) -> None:
+        """The seek reached its target, the start of `next_tick`: the commands recorded for that
+        tick are applied there again (before any pending one), as the first time; later ones are
+        the discarded future."""
+        due = [(c.name, c.value) for c in self._replay if c.tick == next_tick]
+        self.pending = due + self.pending
         self._replay.clear()
         self._in_replay = False

@@ -28,7 +28,7 @@ def _bytes(match: Match) -> bytes:
 
 def _play_to(match: Match, tick: int, record: dict | None = None) -> None:
     while match.tick_count < tick:
-        if match.tick_count in CHANGES and not match.timeline.replaying:
+        if match.tick_count in CHANGES and not (match.timeline.replaying or match.timeline.pending):
             match.set_param(*CHANGES[match.tick_count])
         match.tick()
         if record is not None and match.tick_count in TARGETS:
@@ -64,6 +64,19 @@ def test_seeking_twice_to_the_same_time_gives_the_same_state(recorded):
     first = _bytes(match)
     match.seek(_time_of(6003))
     assert _bytes(match) == first == states[6003]
+    _play_to(match, END)
+    assert _bytes(match) == end
+
+
+def test_a_seek_to_the_moment_of_a_change_keeps_it_for_the_tick_from_there(recorded):
+    match, states, end = recorded
+    match.seek(_time_of(6003))  # The aim noise change is applied at the start of tick 6003.
+    assert match.params.aim_noise == 0.02 and _bytes(match) == states[6003]
+    events = match.tick()  # Nobody submits it again: the timeline has it.
+    assert [(e.name, e.new) for e in events if isinstance(e, ParamChangeEvent)] == [
+        ("aim_noise", 0.05)
+    ]
+    assert _bytes(match) == states[6004]
     _play_to(match, END)
     assert _bytes(match) == end
 
