@@ -31,6 +31,10 @@ class StrategyConfig:
     """Flight times tried (factors of the wanted one) until the arm accepts a strike."""
     strike_delays: tuple[float, ...] = (0.0, 0.08, 0.16, 0.24)
     """Delays of the earliest strike time tried until the arm accepts a strike [s]."""
+    paddle_give: float = 0.0068
+    """How much a paddle on its arm gives way while the ball is on it, as a fraction of the ball's
+    normal velocity change (`control.ball.ImpactModel.give`): fitted to the touches of a seeded
+    game, where balls left the paddle ~0.06 m/s slower than planned along the normal."""
     arm_latency: float = 0.12
     """Arm reaction time assumed by the intercept [s]."""
     arm_speed: float = 1.2

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Generator, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -69,7 +69,9 @@ class TouchPlanner:
         self.planner = ArmPlanner(kin)
         self.zones = build_hitting_zones(arena.bases)
         self.timing = ArmTiming(latency=cfg.arm_latency, speed=cfg.arm_speed)
-        self.paddle_model = identify_impact_model(mj_model, paddle_geom_name(0))
+        self.paddle_model = replace(
+            identify_impact_model(mj_model, paddle_geom_name(0)), give=cfg.paddle_give
+        )
         self.net_model = identify_impact_model(mj_model, NET_SURFACE)
         self.replay = ContactReplay(arena, gravity_on=True)
         self.flight = build_flight_config(arena, gravity_on=True)

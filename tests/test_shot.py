@@ -90,6 +90,15 @@ def test_frictionless_mirror_law_is_the_issue_formula():
     assert s == pytest.approx((v_out @ n + e * (v_in @ n)) / (1 + e))
 
 
+def test_a_paddle_that_gives_way_is_moved_faster_by_that_share_of_the_ball_change():
+    v_in, v_out, e = np.array([1.0, -2.0, -1.0]), np.array([-3.0, 1.0, 0.5]), 0.8
+    n, s = compute_mirror_law(v_in, v_out, e)
+    n_give, s_give = compute_mirror_law(v_in, v_out, e, give=0.01)
+    assert np.allclose(n_give, n)  # The face turns the same way.
+    # The ball's normal velocity change is |v_out - v_in| here (n is along it).
+    assert s_give - s == pytest.approx(0.01 * np.linalg.norm(v_out - v_in))
+
+
 @settings(max_examples=50, deadline=None)
 @given(vectors, st.tuples(*[st.floats(-1, 1)] * 4))
 def test_face_orientation_has_its_z_axis_along_the_normal(n, ref):

@@ -43,6 +43,9 @@ class ImpactModel:
     """Fraction of ``g_n * duration`` (gravity's normal part) the ball gains during the contact."""
     gravity_tangential: float = 1.0
     """Fraction of ``g_t * duration`` (gravity's tangential part) the ball gains during the contact."""
+    give: float = 0.0
+    """How much a face on an arm gives way during the contact, as a fraction of the ball's normal
+    velocity change (0 for the static face the model is identified on; see `compute_mirror_law`)."""
 
     def compute_exit_velocity(
         self, v_rel: np.ndarray, n: np.ndarray, angvel=None, g_vec=None

@@ -7,7 +7,8 @@ With g the gravity vector and e the paddle restitution:
 - mirror law (frictionless, heavy paddle): ``n = (v_out - v_in)/|v_out - v_in|``, paddle speed along
   n ``s = (v_out.n + e v_in.n)/(1 + e)``. With the identified tangential retention ``c_t`` and the
   spin term of `ImpactModel`, ``n`` is along ``v_out - c_t v_in - (1 - c_t) r w x n`` (c_t = 1, w = 0
-  is the frictionless law).
+  is the frictionless law). A paddle on an arm gives way a little during the contact (the arm's
+  effective mass is finite): it moves faster by ``give (v_out - v_in).n`` to make up for it.
 """
 
 from __future__ import annotations
@@ -33,7 +34,9 @@ def compute_min_speed_time(start, target, gravity: float) -> float:
     return math.sqrt(2.0 * float(np.linalg.norm(np.subtract(target, start))) / gravity)
 
 
-def compute_mirror_law(v_in, v_out, restitution: float, tangential: float = 1.0, spin_term=None):
+def compute_mirror_law(
+    v_in, v_out, restitution: float, tangential: float = 1.0, spin_term=None, give: float = 0.0
+):
     """Paddle normal and normal speed that turn `v_in` into `v_out`.
 
     Args:
@@ -42,6 +45,8 @@ def compute_mirror_law(v_in, v_out, restitution: float, tangential: float = 1.0,
         restitution: Paddle restitution e.
         tangential: Tangential retention c_t (1 for a frictionless paddle).
         spin_term: ``(1 - c_t) r w x n`` from the previous estimate of n [m/s] (``None``: zero).
+        give: How much the paddle gives way during the contact, as a fraction of the ball's
+            normal velocity change (`ImpactModel.give`): the paddle moves that much faster.
 
     Returns:
         (n, s): the unit normal (pointing at the incoming ball) and the paddle speed along it [m/s];
@@ -56,7 +61,7 @@ def compute_mirror_law(v_in, v_out, restitution: float, tangential: float = 1.0,
         return None, math.nan
     n = d / norm
     s = (float(v_out @ n) + restitution * float(v_in @ n)) / (1.0 + restitution)
-    return n, s
+    return n, s + give * float((v_out - v_in) @ n)
 
 
 def compute_face_wxyz(normal, reference_wxyz=(1.0, 0.0, 0.0, 0.0)) -> np.ndarray:

@@ -129,7 +129,7 @@ def _solve(path, t_c, target, T, paddle: ImpactModel, flight: FlightConfig) -> _
     for _ in range(6):
         # The impact must supply u_out less what gravity adds during the contact.
         n_new, s = compute_mirror_law(
-            v_in, u_out - g_contact, paddle.restitution, paddle.tangential, spin
+            v_in, u_out - g_contact, paddle.restitution, paddle.tangential, spin, paddle.give
         )
         if n_new is None:
             return None
