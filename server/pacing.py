@@ -20,11 +20,14 @@ class Pacer:
         self._wall0 = 0.0
         self._last_sim: float | None = None
 
-    def update(self, sim_time: float, factor: float, *, max_lag: float = 0.25) -> None:
+    def update(
+        self, sim_time: float, factor: float, *, max_lag: float = 0.25, min_sleep: float = 0.002
+    ) -> None:
         """Sleep until the wall clock catches up with `sim_time` at `factor` (no-op when 0).
 
-        If the loop falls more than `max_lag` [s] of wall time behind, the reference restarts
-        rather than running fast to catch up.
+        The loop sleeps only once it is `min_sleep` [s] ahead (a tick of 1 ms is not worth a sleep
+        and a wake-up of its own); if it falls more than `max_lag` [s] of wall time behind, the
+        reference restarts rather than running fast to catch up.
         """
         now = self._clock()
         jumped = (
@@ -36,7 +39,7 @@ class Pacer:
         if factor <= 0:
             return
         due = self._wall0 + (sim_time - self._sim0) / factor
-        if due > now:
+        if due - now >= min_sleep:
             self._sleep(due - now)
         elif now - due > max_lag:
             self._sim0, self._wall0 = sim_time, now

@@ -27,6 +27,22 @@ def test_pacer_holds_the_requested_realtime_factor():
     assert clock.t - 100.0 == pytest.approx(0.5)
 
 
+def test_pacer_sleeps_once_per_few_ticks_and_still_holds_real_time():
+    clock = _Clock()
+    sleeps: list[float] = []
+
+    def sleep(dt: float) -> None:
+        sleeps.append(dt)
+        clock.sleep(dt)
+
+    pacer = Pacer(clock=clock, sleep=sleep)
+    for k in range(1001):  # 1 ms ticks that take no wall time, at real time.
+        pacer.update(k * 0.001, 1.0)
+    assert clock.t - 100.0 == pytest.approx(1.0, abs=0.002)  # Behind by less than 2 ms.
+    assert 300 <= len(sleeps) <= 500  # Every second or third tick (not 1000 sleeps)...
+    assert min(sleeps) >= 0.002 - 1e-9  # ... of 2 ms each.
+
+
 def test_pacer_factor_zero_never_sleeps():
     clock = _Clock()
     pacer = Pacer(clock=clock, sleep=clock.sleep)
