@@ -63,7 +63,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
 
 
-def _tangent_basis(n: np.ndarray) -> np.ndarray:
+def compute_tangent_basis(n: np.ndarray) -> np.ndarray:
     """Two unit vectors (rows) orthogonal to unit `n` and to each other, shape (2, 3)."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.8 else np.array([0.0, 1.0, 0.0])
     t1 = _cross(n, helper)
@@ -79,7 +79,7 @@ def _normal_error(n: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
     if sin < 1e-12:
         if angle < 1e-6:
             return np.zeros(3), 0.0
-        axis = _tangent_basis(n)[0]  # Antiparallel: any axis orthogonal to n.
+        axis = compute_tangent_basis(n)[0]  # Antiparallel: any axis orthogonal to n.
         return axis * angle, angle
     return axis * (angle / sin), angle
 
@@ -157,41 +157,3 @@ def compute_seeds(kin: ArenaKinematics, robot: int, face_pos: np.ndarray, q0: np
         + math.pi
     ) % (2 * math.pi) - math.pi
     return [q0, turned, ready]
-
-
-def compute_contact_velocities(
-    kin: ArenaKinematics,
-    robot: int,
-    q_hit: np.ndarray,
-    normal: np.ndarray,
-    velocity: np.ndarray,
-    dq_ref: np.ndarray,
-    *,
-    max_tilt_rate: float,
-    max_residual: float,
-    blends: int = 4,
-) -> list[np.ndarray]:
-    """Joint velocities (7,) at `q_hit` moving the face centre at `velocity` [m/s], least tilt
-    first; empty when the pose is singular (twist error over `max_residual`).
-
-    ``dq = dq_r + J_W^+ (b - A dq_r)``, ``J_W^+ = W^-1 A^T (A W^-1 A^T)^-1``,
-    ``W = diag(1/v_max^2)``, for two task sets ``A``: the linear velocity plus a still `normal`
-    (spin about it free), and the linear velocity alone; then `blends` mixes of the two (all with
-    the same linear velocity) up to a tilt rate of the normal of `max_tilt_rate` [rad/s].
-    """
-    jac = kin.compute_paddle_jacobian(robot, q_hit)
-    t1 = _tangent_basis(normal)
-    tilt_rows = t1 @ jac[3:]  # (2, 7)
-    still = np.vstack([jac[:3], tilt_rows])
-    w_inv = kin.speed_limits**2
-    out = []
-    for a, b in ((still, np.r_[velocity, 0.0, 0.0]), (jac[:3], velocity)):
-        aw = a * w_inv
-        lam = np.linalg.solve(aw @ a.T + 1e-9 * np.eye(len(a)), b - a @ dq_ref)
-        out.append(dq_ref + aw.T @ lam)
-    dq_still, dq_free = out
-    if float(np.abs(still @ dq_still - np.r_[velocity, 0.0, 0.0]).max()) > max_residual:
-        return []
-    tilt = float(np.linalg.norm(tilt_rows @ dq_free))
-    top = min(1.0, max_tilt_rate / tilt) if tilt > 1e-9 else 0.0
-    return [dq_still + x * (dq_free - dq_still) for x in np.linspace(0.0, top, blends)]

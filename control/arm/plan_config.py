@@ -59,6 +59,12 @@ class ArmPlanConfig:
     """Spacing of the limit checks along a plan [s]."""
     max_candidates: int = 3
     """Strike poses (best first) tried before giving up."""
+    approach_rounds: int = 2
+    """Rounds of the min-max contact velocity (`control.arm.contact_velocity`) tried per strike
+    pose when the pseudo-inverse candidates leave the approach over budget (0: never)."""
+    approach_max_ratio: float = 1.3
+    """The min-max contact velocity is tried only when the pseudo-inverse candidates' best
+    approach is within this factor of its budget (beyond it, the pose itself is too far)."""
 
     def __post_init__(self) -> None:
         if len(self.acc_limits) != NQ or not all(a > 0 for a in self.acc_limits):

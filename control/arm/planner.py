@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.arm.ik import compute_contact_velocities
+from control.arm.contact_velocity import compute_approach_velocity, compute_contact_velocities
 from control.arm.joint_plan import (
     JointPlan,
     build_joint_plan,
@@ -160,11 +160,17 @@ class ArmPlanner:
         )  # fmt: skip
         if not candidates:
             return PlanFailure(reason="singular strike pose")
+        tried = []
         for dq_hit in candidates:
             profile = compute_ramp_profile(q0, dq0, q_hit, dq_hit, lead, self._speed, self._acc)
+            tried.append((dq_hit, profile))
             if profile.ratio <= 1.0:
                 break
         else:
+            dq_hit, profile = min(tried, key=lambda x: x[1].ratio)
+            dq_hit, profile = self._approach_velocity(robot, q0, dq0, q_hit, side * normal,
+                                                      speed * normal, lead, dq_hit, profile)  # fmt: skip
+        if profile.ratio > 1.0:
             j = int(np.argmax(np.maximum(profile.speed_ratio, profile.acc_ratio)))
             if profile.speed_ratio[j] >= profile.acc_ratio[j]:
                 need = profile.speed_ratio[j] * self._speed[j]
@@ -190,6 +196,26 @@ class ArmPlanner:
             torque_margin=self.cfg.torque_margin, dt=self.cfg.check_dt,
         )  # fmt: skip
         return PlanFailure(reason=why) if why else plan
+
+    def _approach_velocity(self, robot, q0, dq0, q_hit, normal, velocity, lead, dq_hit, profile):
+        """The contact velocity minimising the approach's worst budget ratio for the ramps of
+        `profile` (the best so far), re-profiled; repeated while it improves."""
+        cfg = self.cfg
+        if profile.ratio > cfg.approach_max_ratio:
+            return dq_hit, profile
+        for _ in range(cfg.approach_rounds):
+            dq, _ = compute_approach_velocity(
+                self.kin, robot, q_hit, normal, velocity, displacement=q_hit - q0, dq0=dq0,
+                duration=lead, ramp_in=profile.ramp_in, ramp_out=profile.ramp_out,
+                speed_max=self._speed, acc_max=self._acc, max_tilt_rate=cfg.max_tilt_rate,
+            )  # fmt: skip
+            new = compute_ramp_profile(q0, dq0, q_hit, dq, lead, self._speed, self._acc)
+            if new.ratio >= profile.ratio:
+                break
+            dq_hit, profile = dq, new
+            if profile.ratio <= 1.0:
+                break
+        return dq_hit, profile
 
     def _follow_through(self, q_hit, dq_hit) -> tuple[float, np.ndarray] | PlanFailure:
         """Deceleration time [s] and stop joints: ``q_f = q_hit + dq_hit t_f / 2``."""
