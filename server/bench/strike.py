@@ -280,7 +280,8 @@ def run_bench_strike(cmd: BenchStrike) -> int:
             f"{res['on_target']} on target ({res['on_target_share']:.1%}); spikes "
             f"{c.get('spike on target', 0)}/{c.get('spike balls', 0)}, passes "
             f"{c.get('pass on target', 0)}/{c.get('pass balls', 0)}; planning median "
-            f"{res['plan_ms_median']:.0f} ms over {res['strikes_offered_median']:.0f} strikes offered; "
+            f"{res['plan_ms_median']:.0f} ms over {res['strikes_offered_median']:.0f} strikes offered "
+            f"({res['plan_strike_ms_median']:.1f} ms per plan_strike); "
             f"{time.perf_counter() - tic:.0f} s"
         )
         for why, count in res["misses"].items():

@@ -4,7 +4,8 @@ Seeded balls come off the net toward one robot (speed factors 0.5-1.5) in the fu
 robot predicts the path (`control.compute_flight` with contact replay), plans the ball's strike
 (`control.ball.compute_strike`; a spike onto the net via `compute_spike_target`, or a pass to its partner
 via `compute_pass_target`, alternating) and the arm's motion (`control.ArmPlanner`); when the arm
-rejects a strike, later strike times (a longer `ArmTiming` latency) and other flight times are
+rejects a strike, later strike times (a longer `ArmTiming` latency), other flight times, then
+strike times spread over the in-zone window (`WINDOW_POINTS`, as the strategy offers passes) are
 offered until one is accepted.
 All four arms then run under `PaddleTracker` + `OperationalSpaceController`, one physics step at
 a time (`Physics.step(1, control=...)`). Outcome: struck (the striker's paddle touched the ball),
@@ -45,6 +46,10 @@ ARM_SPEED = 1.5
 """Average paddle speed of the `ArmTiming` given to `compute_strike` [m/s]."""
 FLIGHT_FACTORS = (1.0, 0.8, 1.25)
 """Flight-time factors of the strike offered, per delay."""
+WINDOW_POINTS = (0.5, 0.7, 0.85, 0.3)
+"""Strike times offered after the delays, as fractions of the first in-zone window (no strike
+before them; the arm's reach counted from now with the first latency): the latency's reach
+estimate rules out the window's later part, where the arm has the time it needs."""
 
 
 def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool,
@@ -65,7 +70,7 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
     dt = cfg.timestep
     counts: Counter[str] = Counter()
     misses: Counter[str] = Counter()
-    plan_ms, offered = [], []
+    plan_ms, strike_ms, offered = [], [], []
     for i in range(n):
         robot = i % NUM_ROBOTS
         kind = "spike" if (i // NUM_ROBOTS) % 2 == 0 else "pass"
@@ -86,27 +91,26 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
         paddle_pos = kin.compute_paddle_pose(robot, ready)[0]
         tic = time.perf_counter()
         strike, plan, tries, why, arm_why = None, None, 0, "no strike", ""
-        for delay in DELAYS:
-            for f in FLIGHT_FACTORS:
-                s = compute_strike(
-                    path, robot=robot, zone=zones[robot], target=target, flight_time=T * f,
-                    now=0.0, paddle=paddle, flight=flight, paddle_pos=paddle_pos,
-                    timing=ArmTiming(latency=delay, speed=ARM_SPEED),
-                )  # fmt: skip
-                if isinstance(s, NoStrike):
-                    why = f"no strike: {s.reason}"
-                    continue
-                tries += 1
-                p = planner.plan_strike(
-                    robot, ready, zero, now=0.0, t_hit=s.t_hit, face_pos=s.face_pos,
-                    normal=s.normal, paddle_speed=s.paddle_speed,
-                )  # fmt: skip
-                if isinstance(p, JointPlan):
-                    strike, plan = s, p
-                    break
-                arm_why = " ".join(p.reason.split()[:5]) if "too fast" in p.reason else p.reason
-            if plan is not None:
+        for delay, not_before, f in _offers(path, zones[robot]):
+            s = compute_strike(
+                path, robot=robot, zone=zones[robot], target=target, flight_time=T * f,
+                now=0.0, paddle=paddle, flight=flight, paddle_pos=paddle_pos,
+                timing=ArmTiming(latency=delay, speed=ARM_SPEED), not_before=not_before,
+            )  # fmt: skip
+            if isinstance(s, NoStrike):
+                why = f"no strike: {s.reason}"
+                continue
+            tries += 1
+            toc = time.perf_counter()
+            p = planner.plan_strike(
+                robot, ready, zero, now=0.0, t_hit=s.t_hit, face_pos=s.face_pos,
+                normal=s.normal, paddle_speed=s.paddle_speed,
+            )  # fmt: skip
+            strike_ms.append((time.perf_counter() - toc) * 1e3)
+            if isinstance(p, JointPlan):
+                strike, plan = s, p
                 break
+            arm_why = " ".join(p.reason.split()[:5]) if "too fast" in p.reason else p.reason
         plan_ms.append((time.perf_counter() - tic) * 1e3)
         offered.append(tries)
         if plan is None or strike is None:
@@ -138,8 +142,19 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
         "counts": dict(counts),
         "misses": dict(misses.most_common()),
         "plan_ms_median": float(np.median(plan_ms)) if plan_ms else math.nan,
+        "plan_strike_ms_median": float(np.median(strike_ms)) if strike_ms else math.nan,
         "strikes_offered_median": float(np.median(offered)) if offered else math.nan,
     }
+
+
+def _offers(path, zone) -> list[tuple[float, float | None, float]]:
+    """(latency [s], no strike before [s] or None, flight-time factor) of the strikes offered."""
+    offers: list[tuple[float, float | None, float]] = [
+        (delay, None, f) for delay in DELAYS for f in FLIGHT_FACTORS
+    ]
+    lo, hi = compute_path_windows(path, zone)[0]
+    offers += [(DELAYS[0], lo + x * (hi - lo), f) for x in WINDOW_POINTS for f in FLIGHT_FACTORS]
+    return offers
 
 
 def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, target, zone,
