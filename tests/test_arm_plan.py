@@ -16,6 +16,12 @@ from control.arm import (
     PaddleTracker,
     PlanFailure,
 )
+from control.arm.joint_plan import (
+    _RAMP_FRACTIONS,
+    build_joint_plan,
+    compute_ramp_pieces,
+    compute_ramp_profile,
+)
 from sim import Physics, paddle_site_name
 
 
@@ -219,3 +225,46 @@ def test_move_ends_at_goal_at_rest_and_within_speed_limits(setup):
     _, dqs, _ = plan.sample_many(np.linspace(2.0, plan.t_end, 200))
     assert (np.abs(dqs) <= kin.speed_limits).all()
     assert plan.t_end - 2.0 < 3.0
+
+
+def _shared_ramp_ratio(q0, v0, q1, v1, T, speed, acc) -> float:
+    """The best worst ratio with one pair of ramp lengths for all joints (the grid's)."""
+    best = math.inf
+    for fa in _RAMP_FRACTIONS:
+        for fb in _RAMP_FRACTIONS:
+            if fa + fb > 1.0 + 1e-9:
+                continue
+            ta, tb = fa * T, fb * T
+            vc = (q1 - q0 - 0.5 * v0 * ta - 0.5 * v1 * tb) / (T - 0.5 * ta - 0.5 * tb)
+            peak = np.maximum(np.maximum(np.abs(v0), np.abs(v1)), np.abs(vc)) / speed
+            a = 1.5 * np.maximum(np.abs(vc - v0) / ta, np.abs(v1 - vc) / tb) / acc
+            best = min(best, float(max(peak.max(), a.max())))
+    return best
+
+
+def test_ramp_profile_per_joint_is_no_worse_than_shared_ramps_and_its_pieces_are_exact():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        q0, v0, q1, v1 = rng.normal(size=(4, 7))
+        T = float(rng.uniform(0.2, 1.0))
+        speed, acc = np.full(7, 3.0), np.full(7, 30.0)
+        profile = compute_ramp_profile(q0, v0, q1, v1, T, speed, acc)
+        # Within budget whenever shared ramps are (each joint then takes its smoothest), and
+        # otherwise no further over it.
+        shared = _shared_ramp_ratio(q0, v0, q1, v1, T, speed, acc)
+        assert profile.ratio <= max(shared, 1.0) + 1e-12
+        plan = build_joint_plan(0, 0.0, compute_ramp_pieces(q0, v0, q1, v1, profile))
+        assert plan.knots.size >= 4 and np.isclose(plan.t_end, T)
+        q, dq, ddq = plan.sample_many(np.linspace(0.0, T - 1e-9, 200))
+        # Each joint: velocity within the peaks of its own profile, start and end states met.
+        peak = np.maximum(np.maximum(np.abs(v0), np.abs(v1)), np.abs(profile.cruise))
+        assert (np.abs(dq) <= peak + 1e-9).all()
+        np.testing.assert_allclose(q[0], q0, atol=1e-12)
+        np.testing.assert_allclose(dq[0], v0, atol=1e-12)
+        np.testing.assert_allclose(plan.sample(T - 1e-12)[0], q1, atol=1e-9)
+        np.testing.assert_allclose(plan.sample(T - 1e-12)[1], v1, atol=1e-9)
+        ramp_acc = 1.5 * np.maximum(
+            np.abs(profile.cruise - v0) / profile.ramp_in,
+            np.abs(v1 - profile.cruise) / profile.ramp_out,
+        )
+        assert (np.abs(ddq) <= ramp_acc + 1e-6).all()

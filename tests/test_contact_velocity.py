@@ -14,10 +14,10 @@ from sim import Physics
 # A gravity-on strike (from `spikeball bench strike`) whose pseudo-inverse contact velocities all
 # leave joint 4 over its speed budget on the approach from the ready pose.
 _HARD = dict(
-    t_hit=0.3295,
-    face_pos=[-0.554, 0.4874, 0.608],
-    normal=[0.3035, -0.7369, 0.604],
-    paddle_speed=0.9022,
+    t_hit=0.3405,
+    face_pos=[-0.4849, 0.6583, 0.6864],
+    normal=[0.1645, -0.7537, 0.6363],
+    paddle_speed=1.061,
 )
 
 

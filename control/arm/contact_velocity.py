@@ -75,8 +75,8 @@ def compute_approach_velocity(
     displacement: np.ndarray,
     dq0: np.ndarray,
     duration: float,
-    ramp_in: float,
-    ramp_out: float,
+    ramp_in: np.ndarray,
+    ramp_out: np.ndarray,
     speed_max: np.ndarray,
     acc_max: np.ndarray,
     max_tilt_rate: float,
@@ -85,7 +85,7 @@ def compute_approach_velocity(
     """Contact joint velocity (7,) [rad/s] with the least worst budget ratio of its approach.
 
     The approach is the ramp-cruise-ramp profile (`control.arm.joint_plan`) over `duration` [s]
-    with ramps `ramp_in`, `ramp_out` [s], from velocity `dq0` to ``v1 = dq`` over `displacement`
+    with each joint's ramps `ramp_in`, `ramp_out` (7,) [s], from velocity `dq0` to ``v1 = dq`` over `displacement`
     ``D`` [rad]. Its cruise ``vc = (D - dq0 Ta/2 - v1 Tb/2) / (T - Ta/2 - Tb/2)`` is affine in
     ``v1``, and so is every ratio it is judged by (per joint)::
 
@@ -107,7 +107,8 @@ def compute_approach_velocity(
     jw = jp * w_inv
     dq_p = jw.T @ np.linalg.solve(jw @ jp.T + 1e-9 * np.eye(3), velocity)
     null = np.linalg.svd(jp)[2][3:].T  # (7, 4)
-    T, ta, tb = float(duration), float(ramp_in), float(ramp_out)
+    T = float(duration)
+    ta, tb = np.asarray(ramp_in, dtype=float), np.asarray(ramp_out, dtype=float)
     cruise = T - 0.5 * ta - 0.5 * tb
     # vc = c0 + c1 v1 (per joint): c0 = (D - dq0 Ta/2) / T', c1 = -Tb / (2 T').
     c0 = (displacement - 0.5 * ta * dq0) / cruise

@@ -11,8 +11,9 @@ holds ``vc``, then goes to ``v1`` over ``Tb`` (acceleration zero at every knot, 
 
     D = v0 Ta/2 + vc (T - Ta/2 - Tb/2) + v1 Tb/2
 
-so ``vc`` is linear in ``D``; the ramp lengths (shared by all joints, so the knots are common) are
-picked from a grid to keep every joint within its speed and acceleration budget.
+so ``vc`` is linear in ``D``; each joint picks its own ramp lengths from a grid to stay within its
+speed and acceleration budget (a speed-bound joint wants a short first ramp and no last one, an
+acceleration-bound joint long ramps), and the plan's pieces are cut at every joint's knots.
 """
 
 from __future__ import annotations
@@ -142,10 +143,10 @@ class RampProfile:
 
     duration: float
     """Total time [s]."""
-    ramp_in: float
-    """Length of the first ramp ``Ta`` [s]."""
-    ramp_out: float
-    """Length of the last ramp ``Tb`` [s]."""
+    ramp_in: np.ndarray
+    """Length of each joint's first ramp ``Ta``, shape (7,) [s]."""
+    ramp_out: np.ndarray
+    """Length of each joint's last ramp ``Tb``, shape (7,) [s]."""
     cruise: np.ndarray
     """Cruise velocity of each joint, shape (7,) [rad/s]."""
     speed_ratio: np.ndarray
@@ -164,9 +165,9 @@ def compute_ramp_profile(
 ) -> RampProfile:
     """The ramp-cruise-ramp profile from (`q0`, `v0`) to (`q1`, `v1`) over `duration` [s].
 
-    Among the grid of ramp lengths whose every joint stays within `speed_max` [rad/s] and
-    `acc_max` [rad/s^2], the one with the lowest peak acceleration ratio (the smoothest); when none
-    does, the one with the lowest worst ratio.
+    Per joint, among the grid of ramp lengths keeping it within `speed_max` [rad/s] and `acc_max`
+    [rad/s^2], the one with the lowest peak acceleration ratio (the smoothest); when none does,
+    the one with the lowest worst ratio.
     """
     T = float(duration)
     fa, fb = np.meshgrid(_RAMP_FRACTIONS, _RAMP_FRACTIONS, indexing="ij")
@@ -177,31 +178,60 @@ def compute_ramp_profile(
     vc = (d - 0.5 * v0 * ta - 0.5 * v1 * tb) / (T - 0.5 * ta - 0.5 * tb)  # (c, 7)
     speed = np.maximum(np.maximum(np.abs(v0), np.abs(v1)), np.abs(vc)) / speed_max
     acc = 1.5 * np.maximum(np.abs(vc - v0) / ta, np.abs(v1 - vc) / tb) / acc_max
-    worst = np.maximum(speed.max(axis=1), acc.max(axis=1))
+    worst = np.maximum(speed, acc)  # (c, 7)
     ok = worst <= 1.0
-    i = int(np.argmin(np.where(ok, acc.max(axis=1), np.inf))) if ok.any() else int(np.argmin(worst))
+    i = np.where(
+        ok.any(axis=0), np.argmin(np.where(ok, acc, np.inf), axis=0), np.argmin(worst, axis=0)
+    )
+    j = np.arange(d.size)
     return RampProfile(
         duration=T,
-        ramp_in=float(ta[i, 0]),
-        ramp_out=float(tb[i, 0]),
-        cruise=vc[i],
-        speed_ratio=speed[i],
-        acc_ratio=acc[i],
+        ramp_in=ta[i, 0],
+        ramp_out=tb[i, 0],
+        cruise=vc[i, j],
+        speed_ratio=speed[i, j],
+        acc_ratio=acc[i, j],
     )
 
 
+def _ramp_state(
+    q0, v0, q1, v1, profile: RampProfile, t: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity and acceleration of every joint of `profile` at time `t` [s]."""
+    T, ta, tb, vc = profile.duration, profile.ramp_in, profile.ramp_out, profile.cruise
+    # First ramp: v = v0 + (vc - v0) h(s), h = 3 s^2 - 2 s^3, s = t / Ta; q integrates it.
+    s = np.clip(t / np.maximum(ta, 1e-12), 0.0, 1.0)
+    dv = vc - v0
+    q = q0 + v0 * np.minimum(t, ta) + dv * ta * (s**3 - 0.5 * s**4)
+    v = v0 + dv * (3 * s**2 - 2 * s**3)
+    a = dv * 6 * s * (1 - s) / np.maximum(ta, 1e-12)
+    cruise = t > ta
+    q = np.where(cruise, q0 + 0.5 * (v0 + vc) * ta + vc * (t - ta), q)
+    v, a = np.where(cruise, vc, v), np.where(cruise, 0.0, a)
+    # Last ramp, counted back from the end: v = v1 - (v1 - vc) h(u), u = (T - t) / Tb.
+    u = np.clip((T - t) / np.maximum(tb, 1e-12), 0.0, 1.0)
+    dv = v1 - vc
+    end = t >= T - tb
+    q = np.where(end, q1 - v1 * (T - t) + dv * tb * (u**3 - 0.5 * u**4), q)
+    v = np.where(end, v1 - dv * (3 * u**2 - 2 * u**3), v)
+    a = np.where(end, dv * 6 * u * (1 - u) / np.maximum(tb, 1e-12), a)
+    return q, v, a
+
+
 def compute_ramp_pieces(q0, v0, q1, v1, profile: RampProfile) -> list[tuple[float, np.ndarray]]:
-    """The (up to three) quintic pieces of `profile` from (`q0`, `v0`) to (`q1`, `v1`)."""
+    """The quintic pieces of `profile` from (`q0`, `v0`) to (`q1`, `v1`), cut at every joint's
+    ramp ends (each piece is exact: every joint is a quartic or less between two cuts)."""
     q0, v0, q1, v1 = (np.asarray(x, dtype=float) for x in (q0, v0, q1, v1))
-    ta, tb, vc = profile.ramp_in, profile.ramp_out, profile.cruise
-    tc = max(profile.duration - ta - tb, 0.0)
-    zero = np.zeros(NQ)
-    qa = q0 + 0.5 * (v0 + vc) * ta
-    qb = qa + vc * tc
+    T = profile.duration
+    cuts = np.concatenate([[0.0, T], profile.ramp_in, T - profile.ramp_out])
+    cuts = np.unique(np.clip(cuts, 0.0, T))
+    cuts = cuts[np.concatenate([[True], np.diff(cuts) > 1e-9])]
+    cuts[-1] = T  # The last cut kept (within 1e-9 of T) is the end.
+    states = [_ramp_state(q0, v0, q1, v1, profile, float(t)) for t in cuts]
+    states[0], states[-1] = (q0, v0, states[0][2]), (q1, v1, states[-1][2])
     return [
-        (ta, compute_quintic(q0, v0, zero, qa, vc, zero, ta)),
-        (tc, np.stack([qa, vc, zero, zero, zero, zero])),
-        (tb, compute_quintic(qb, vc, zero, q1, v1, zero, tb)),
+        (float(t1 - t0), compute_quintic(a[0], a[1], a[2], b[0], b[1], b[2], float(t1 - t0)))
+        for t0, t1, a, b in zip(cuts[:-1], cuts[1:], states[:-1], states[1:])
     ]
 
 

@@ -59,7 +59,7 @@ class ArmPlanConfig:
     """Spacing of the limit checks along a plan [s]."""
     max_candidates: int = 3
     """Strike poses (best first) tried before giving up."""
-    approach_rounds: int = 2
+    approach_rounds: int = 1
     """Rounds of the min-max contact velocity (`control.arm.contact_velocity`) tried per strike
     pose when the pseudo-inverse candidates leave the approach over budget (0: never)."""
     approach_max_ratio: float = 1.3
