@@ -46,7 +46,7 @@ ARM_SPEED = 1.5
 """Average paddle speed of the `ArmTiming` given to `compute_strike` [m/s]."""
 FLIGHT_FACTORS = (1.0, 0.8, 1.25)
 """Flight-time factors of the strike offered, per delay."""
-WINDOW_POINTS = (0.5, 0.7, 0.85, 0.3)
+WINDOW_POINTS = (0.5, 0.7, 0.85, 0.95, 0.3, 0.6, 0.78, 0.92)
 """Strike times offered after the delays, as fractions of the first in-zone window (no strike
 before them; the arm's reach counted from now with the first latency): the latency's reach
 estimate rules out the window's later part, where the arm has the time it needs."""
