@@ -62,7 +62,7 @@ class ArmPlanConfig:
     approach_rounds: int = 1
     """Rounds of the min-max contact velocity (`control.arm.contact_velocity`) tried per strike
     pose when the pseudo-inverse candidates leave the approach over budget (0: never)."""
-    approach_max_ratio: float = 1.3
+    approach_max_ratio: float = 2.0
     """The min-max contact velocity is tried only when the pseudo-inverse candidates' best
     approach is within this factor of its budget (beyond it, the pose itself is too far)."""
 

@@ -6,12 +6,17 @@ A strike (`ArmPlanner.plan_strike`) is planned in four steps:
    (`control.arm.ik`), roll free, from several seeds and on either side of the disk (both faces
    are the same geom); candidates are ranked by the time their joint travel takes at the speed
    limits.
-2. Joint velocity at contact: ``dq = dq_r + J_W^+ ([s n; 0] - J dq_r)`` with the speed-weighted
-   pseudo-inverse ``J_W^+ = W^-1 J^T (J W^-1 J^T)^-1``, ``W = diag(1/v_max^2)``, and ``dq_r`` the
-   mean approach velocity (the one free direction of the 7-joint arm is spent on matching it).
+2. Joint velocity at contact (`control.arm.contact_velocity`): ``dq = dq_r + J_W^+ ([s n; 0] -
+   J dq_r)`` with the speed-weighted pseudo-inverse ``J_W^+ = W^-1 J^T (J W^-1 J^T)^-1``,
+   ``W = diag(1/v_max^2)``, and ``dq_r`` the mean approach velocity (the one free direction of
+   the 7-joint arm is spent on matching it), blended toward a tilting normal. When every blend
+   leaves the approach over budget (by less than `ArmPlanConfig.approach_max_ratio`), the contact
+   velocity minimising the approach's worst speed or acceleration ratio (min-max over the null
+   space of the paddle's linear velocity, spin free, tilt rate bounded) is tried.
 3. Approach from ``(q0, dq0)`` to ``(q_hit, dq_hit)``: the ramp-cruise-ramp profile
-   (`control.arm.joint_plan`) within the speed and acceleration budgets; follow-through: a smoothstep
-   deceleration to rest; return: a rest-to-rest move to the ready pose.
+   (`control.arm.joint_plan`, ramp lengths per joint) within the speed and acceleration budgets;
+   follow-through: a smoothstep deceleration to rest; return: a rest-to-rest move to the ready
+   pose.
 4. Check every `ArmPlanConfig.check_dt` along the whole plan: joint position limits (with margin),
    speed limits and the torque limits by inverse dynamics (Pinocchio RNEA, gravity as the
    kinematics has it). The first candidate passing wins; else a `PlanFailure` says why the best
