@@ -7,12 +7,12 @@ import pytest
 from server.match import Match, MatchConfig
 from sim.events import AttemptEvent, AttemptResultEvent, ParamChangeEvent
 
-TOGGLE = 6.575
-"""A moment of seed 1's game when robot 3 is about to serve, 0.12 s before its planned strike
+TOGGLE = 35.204
+"""A moment of seed 1's game when robot 2 is about to strike, 0.10 s before its planned contact
 (found by trying, every 25 ms, the last 0.45 s before each planned strike of the first 40 s; most
 balls flown straight after gravity goes off are out of every robot's reach or never reach the
 net, and such a ball now ends the point at once)."""
-ROBOT = 3
+ROBOT = 2
 
 
 def _play_until_result(match: Match, robot: int) -> tuple[list, AttemptResultEvent]:
@@ -42,9 +42,12 @@ def test_gravity_switched_off_mid_flight_replans_and_the_next_touch_succeeds(mon
     assert replanned.t_hit != old.t_hit
     assert result.touched and result.success
 
-    # The same moment without the re-plan: the strike planned for the old flight misses.
+    # The same moment without the re-plan: the strike planned for the old flight misses. The
+    # seek goes back to the tick of the change, which the timeline applies again.
     match.seek(TOGGLE)
     monkeypatch.setattr(match.strategy, "replan", lambda *args: [])
-    match.set_param("gravity", False)
-    _, stale = _play_until_result(match, ROBOT)
+    events, stale = _play_until_result(match, ROBOT)
+    assert [(e.name, e.new) for e in events if isinstance(e, ParamChangeEvent)] == [
+        ("gravity", False)
+    ]
     assert not stale.success
