@@ -88,6 +88,7 @@ def test_model_rejects_an_output_that_is_not_xml(tmp_path, capsys):
         (["bench", "history", "--seeks", "0"], "--seeks must be an integer in [1, 10000], got 0"),
         (["bench", "control", "--robot", "4"], "--robot must be an integer in [0, 3], got 4"),
         (["bench", "strike", "--drops", "-1"], "--drops must be an integer in [1, 100000]"),
+        (["bench", "strike", "--lead", "3"], "--lead must be a number in [0, 2] [s], got 3.0"),
         (["bench", "bounce", "--paddle-drop", "nan"], "--paddle-drop must be in [0.05, 2.0]"),
         (["bench", "match", "--seconds", "0"], "--seconds must be in [0.5, 3600.0], got 0.0"),
         (["run", "--max-sim-time", "-1"], "spikeball run: --max-sim-time must be in"),

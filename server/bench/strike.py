@@ -60,6 +60,10 @@ class BenchStrike:
     """Incoming balls struck by the real arms, per gravity setting."""
     seed: int = 0
     """Seed of every random choice."""
+    lead: float = 0.4
+    """The real arms also strike the same balls known this long before they come off the net, as
+    in games (the receiving robot plans when the opponent's spike leaves the paddle, a spike's
+    flight time of 0.4 s at ball speed 1 before the net); 0 skips that [s]."""
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
@@ -67,6 +71,8 @@ class BenchStrike:
         check_count("strikes", self.strikes, 1, 100_000)
         check_count("arm_strikes", self.arm_strikes, 0, 100_000)
         check_count("seed", self.seed, 0, 2**63 - 1)
+        if not (isinstance(self.lead, (int, float)) and 0.0 <= self.lead <= 2.0):
+            raise ValueError(f"--lead must be a number in [0, 2] [s], got {self.lead!r}")
 
 
 class KinematicPaddle:
@@ -269,10 +275,14 @@ def run_bench_strike(cmd: BenchStrike) -> int:
     out["strikes"] = res
     from server.bench.strike_arm import measure_arm_strikes
 
-    for grav in (True, False):
+    leads = (0.0, cmd.lead) if cmd.lead > 0 else (0.0,)
+    for lead, grav in ((lead, grav) for lead in leads for grav in (True, False)):
         tic = time.perf_counter()
-        res = measure_arm_strikes(cfg, n=cmd.arm_strikes, seed=cmd.seed, gravity_on=grav)
-        label = "gravity on " if grav else "gravity off"
+        res = measure_arm_strikes(cfg, n=cmd.arm_strikes, seed=cmd.seed, gravity_on=grav,
+                                  lead=lead)  # fmt: skip
+        label = ("gravity on " if grav else "gravity off") + (
+            f", known {lead:.2f} s before the net" if lead else ""
+        )
         c = res["counts"]
         print(
             f"real arms, {label}: {res['entering_zone']} of {res['balls']} balls enter the zone; "
@@ -286,6 +296,7 @@ def run_bench_strike(cmd: BenchStrike) -> int:
         )
         for why, count in res["misses"].items():
             print(f"    miss: {count:3d} x {why}")
-        out["arm_gravity_on" if grav else "arm_gravity_off"] = res
+        key = "arm_gravity_on" if grav else "arm_gravity_off"
+        out[key + ("_lead" if lead else "")] = {**res, "lead_s": lead}
     print(json.dumps(out, default=float))
     return 0

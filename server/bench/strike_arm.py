@@ -1,6 +1,8 @@
 """Real-arm strikes for ``spikeball bench strike``: compute_strike -> ArmPlanner -> tracker -> OSC.
 
-Seeded balls come off the net toward one robot (speed factors 0.5-1.5) in the full arena. The
+Seeded balls come off the net toward one robot (speed factors 0.5-1.5) in the full arena, either
+appearing there or known a lead time before (as in games, where the receiving robot plans when the
+opponent's spike leaves its paddle), the arm at rest in the ready pose until then. The
 robot predicts the path (`control.compute_flight` with contact replay), plans the ball's strike
 (`control.ball.compute_strike`; a spike onto the net via `compute_spike_target`, or a pass to its partner
 via `compute_pass_target`, alternating) and the arm's motion (`control.ArmPlanner`); when the arm
@@ -52,9 +54,19 @@ before them; the arm's reach counted from now with the first latency): the laten
 estimate rules out the window's later part, where the arm has the time it needs."""
 
 
+PARK = (0.0, 0.0, 10.0)
+"""Where the ball waits, far above the arena, until it comes off the net [m]."""
+
+
 def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool,
-                        pass_tolerance: float = 0.1) -> dict:  # fmt: skip
-    """Strike `n` seeded incoming balls with the real arms; shares struck and on target."""
+                        pass_tolerance: float = 0.1, lead: float = 0.0) -> dict:  # fmt: skip
+    """Strike `n` seeded incoming balls with the real arms; shares struck and on target.
+
+    `lead` [s]: how long before the ball comes off the net the striker knows its path and may
+    start moving (0: the ball appears just off the net; in games the receiving robot plans when
+    the opponent's spike leaves the paddle, a spike's flight time before the net). The balls and
+    targets are the same whatever the lead.
+    """
     physics = Physics(cfg)
     kin = ArenaKinematics(physics.model, cfg)
     osc = OperationalSpaceController(kin)
@@ -78,15 +90,16 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
         pos, vel = compute_incoming(rng, zones[robot], factor, flight)
         physics.reset()
         physics.set_gravity(gravity_on)
-        physics.set_ball(pos, vel)
-        path = compute_flight(pos, vel, cfg=flight, horizon=1.5, replay=replay)
+        physics.set_ball(pos, vel) if lead <= 0 else physics.set_ball(PARK)
+        t0 = round(lead / dt) * dt if lead > 0 else 0.0  # The ball comes off the net then.
+        path = compute_flight(pos, vel, cfg=flight, t0=t0, horizon=1.5, replay=replay)
         if not compute_path_windows(path, zones[robot]):
             counts["not entering the zone"] += 1
             continue
         counts[f"{kind} balls"] += 1
         team = ROBOT_TEAM[robot]
         partner = next(j for j in team_robots(team) if j != robot)
-        target, T = compute_case_target(kind, robot, path.position(0.3 / factor), zones=zones,
+        target, T = compute_case_target(kind, robot, path.position(t0 + 0.3 / factor), zones=zones,
                                         net=net, flight=flight, rng=rng)  # fmt: skip
         paddle_pos = kin.compute_paddle_pose(robot, ready)[0]
         tic = time.perf_counter()
@@ -119,7 +132,8 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
             continue
         counts[f"{kind} planned"] += 1
         outcome = _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike,
-                       target, zones[partner], pass_tolerance, dt)  # fmt: skip
+                       target, zones[partner], pass_tolerance, dt,
+                       appear=(t0, pos, vel) if t0 > 0 else None)  # fmt: skip
         if outcome == "on target":
             counts[f"{kind} struck"] += 1
             counts[f"{kind} on target"] += 1
@@ -158,8 +172,9 @@ def _offers(path, zone) -> list[tuple[float, float | None, float]]:
 
 
 def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, target, zone,
-         pass_tolerance, dt) -> str:  # fmt: skip
-    """Run the arena until the outcome of the strike is known; returns it in words."""
+         pass_tolerance, dt, appear=None) -> str:  # fmt: skip
+    """Run the arena until the outcome of the strike is known; returns it in words. `appear`:
+    ``(time [s], pos [m], vel [m/s])`` of the ball coming off the net, parked until then."""
     ready, zero = planner.kin.ready_q, np.zeros(7)
     holds = [
         planner.plan_move(r, ready, zero, now=0.0, q_goal=ready)
@@ -177,7 +192,12 @@ def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, tar
     struck = False
     t_stop = strike.t_arrive + 0.4
     while d.time < t_stop:
+        if appear is not None and d.time >= appear[0] - 0.5 * dt:
+            physics.set_ball(appear[1], appear[2])
+            appear = None
         result = physics.step(1, control=control)
+        if appear is not None:
+            continue  # The parked ball touches nothing that counts.
         if result.diverged:
             return f"diverged: {result.diverged}"
         for e in result.events:
