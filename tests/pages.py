@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -39,9 +40,13 @@ def launch(p):
 
 
 def start(*args: str) -> subprocess.Popen:
-    """``python -m server ARGS`` with its stdout readable."""
-    return subprocess.Popen([sys.executable, "-m", "server", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, text=True)  # fmt: skip
+    """``python -m server ARGS`` with its stdout readable; its stderr goes to a temporary file
+    that `stop` prints (pytest shows it when the test fails)."""
+    err = tempfile.TemporaryFile(mode="w+")
+    proc = subprocess.Popen([sys.executable, "-m", "server", *args], stdout=subprocess.PIPE,
+                            stderr=err, text=True)  # fmt: skip
+    proc.stderr_file = err  # type: ignore[attr-defined]
+    return proc
 
 
 def wait_for_url(proc: subprocess.Popen, seconds: float = 90.0) -> str:
@@ -67,6 +72,15 @@ def stop(*procs: subprocess.Popen | None) -> None:
                 proc.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 proc.kill()
+            err = getattr(proc, "stderr_file", None)
+            if err is not None and not err.closed:
+                err.seek(0)
+                tail = err.read()[-4000:]
+                err.close()
+                print(
+                    f"--- stderr of {' '.join(map(str, proc.args[2:]))} (exit {proc.returncode}):"
+                )
+                print(tail)
 
 
 class GameClient:
