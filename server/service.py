@@ -99,7 +99,9 @@ class MatchService:
             events = match.tick()
             if events:
                 self._publish_events(events)
-            self._pacer.update(match.time, match.params.realtime_factor)
+            # Awake at least twice per state period, so that a fast stream keeps its rate.
+            self._pacer.update(match.time, match.params.realtime_factor,
+                               min_sleep=min(0.002, 0.5 / self.cfg.rate))  # fmt: skip
         else:
             time.sleep(0.002)
         now = time.monotonic()
