@@ -260,10 +260,7 @@ class TouchPlanner:
             if isinstance(strike, NoStrike):
                 self.failures[f"{intent.value}: {strike.reason}"] += 1
                 continue
-            plan = self.planner.plan_strike(
-                robot, q, dq, now=now, t_hit=strike.t_hit, face_pos=strike.face_pos,
-                normal=strike.normal, paddle_speed=strike.paddle_speed, ready_q=self.ready_q,
-            )  # fmt: skip
+            plan = self._plan_arm(robot, q, dq, now, strike)
             if isinstance(plan, PlanFailure):
                 self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
                 yield None
@@ -276,6 +273,13 @@ class TouchPlanner:
             yield PlannedTouch(robot=robot, intent=intent, rest=tuple(rest), plan=plan,
                                strike=strike, aim=aim)  # fmt: skip
             return
+
+    def _plan_arm(self, robot: int, q, dq, now: float, strike: StrikeState):
+        """`robot`'s joint plan from (`q`, `dq`) at `now` [s] through `strike`, back to ready."""
+        return self.planner.plan_strike(
+            robot, q, dq, now=now, t_hit=strike.t_hit, face_pos=strike.face_pos,
+            normal=strike.normal, paddle_speed=strike.paddle_speed, ready_q=self.ready_q,
+        )  # fmt: skip
 
     def _partner_takes(
         self, obs, strike: StrikeState, passer: int, plans
@@ -311,11 +315,7 @@ class TouchPlanner:
             )  # fmt: skip
             if isinstance(mate_strike, NoStrike):
                 continue
-            plan = self.planner.plan_strike(
-                mate, q, dq, now=strike.t_exit, t_hit=mate_strike.t_hit,
-                face_pos=mate_strike.face_pos, normal=mate_strike.normal,
-                paddle_speed=mate_strike.paddle_speed, ready_q=self.ready_q,
-            )  # fmt: skip
+            plan = self._plan_arm(mate, q, dq, strike.t_exit, mate_strike)
             if not isinstance(plan, PlanFailure):
                 return True
             yield None
