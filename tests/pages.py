@@ -129,6 +129,20 @@ def click(locator) -> None:
     locator.dispatch_event("click", timeout=120_000)
 
 
+_THROTTLE = """(fps) => {
+  window.__raf = window.__raf || window.requestAnimationFrame.bind(window);
+  const raf = window.__raf;
+  window.requestAnimationFrame = fps > 0 ? (cb) => setTimeout(() => raf(cb), 1000 / fps) : raf;
+}"""
+
+
+def throttle_drawing(page, fps: float) -> None:
+    """Let `page` draw at most `fps` frames per second (0: as often as it likes again). Software
+    WebGL draws every page on the CPU: several pages at full rate starve a loaded machine, while
+    what reaches each page (the stream, the controls) does not depend on how often it draws."""
+    page.evaluate(_THROTTLE, fps)
+
+
 def pixels(page) -> np.ndarray:
     """The 3D view of the page (left of the control panel) as RGB integers."""
     from PIL import Image

@@ -22,6 +22,7 @@ from pages import (
     start,
     stop,
     team_pixels,
+    throttle_drawing,
     wait_for_url,
     wait_until_drawn,
     yellow,
@@ -40,7 +41,9 @@ def served():
     """`spikeball serve` on free ports, a Zenoh client of its match, and a browser page on it."""
     zport, wport, match_id = free_port(), free_port(), f"browser-{os.getpid()}"
     endpoint = f"tcp/127.0.0.1:{zport}"
-    serve = start("serve", "--listen", endpoint, "--match-id", match_id, "--port", str(wport))
+    # Games enough for the whole module: one game to 21 can end within 3 minutes.
+    serve = start("serve", "--listen", endpoint, "--match-id", match_id, "--port", str(wport),
+                  "--games", "100")  # fmt: skip
     game = None
     try:
         url = wait_for_url(serve)
@@ -121,10 +124,12 @@ def test_the_timeline_slider_and_the_arrow_keys_seek(served):
 
 def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     browser, first, game, url = served
-    # Small pages: software WebGL draws every page on the CPU, and three full ones starve a
-    # loaded machine's main threads.
+    # Small pages drawing a few frames per second: software WebGL draws every page on the CPU,
+    # and three full ones starve a loaded machine's main threads.
     others = [open_counted_page(browser, url, viewport=(960, 600)) for _ in range(2)]
     try:
+        for page in (first, *others):
+            throttle_drawing(page, 5.0)
         game.wait(lambda g: g["running"])
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
@@ -133,7 +138,12 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
             if min(counts) > 10:
                 break
             time.sleep(1.0)
-        assert min(counts) > 10, f"scene updates in the last 3 s of each page: {counts}"
+        pages = (first, *others)
+        assert min(counts) > 10, (
+            f"scene updates in the last 3 s of each page: {counts}; workers per page: "
+            f"{[len(pg.workers) for pg in pages]}; updates its main thread took: "
+            f"{[count_updates(pg, now - 3.0, now)[1] for pg in pages]}"
+        )
         click(first.get_by_role("button", name="Pause"))
         game.wait(lambda g: not g["running"])
         for page in others:  # The pause made in the first page shows in the others.
@@ -143,6 +153,7 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     finally:
         for page in others:
             page.close()
+        throttle_drawing(first, 0.0)
     assert np.isfinite(game()["time"])
 
 

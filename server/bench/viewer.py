@@ -85,7 +85,10 @@ def open_counted_page(browser, url: str, *, viewport=(1280, 800)):
 def count_updates(page, since: float, until: float) -> tuple[int, int]:
     """Scene updates that arrived in the page's worker and reached its main thread between Unix
     times `since` and `until` [s]."""
-    arrived = [t for w in page.workers for t in w.evaluate("self.__spikeball.arrived.slice()")]
+    arrived = []
+    for worker in page.workers:  # A worker started after the page opened gets its counter now.
+        worker.evaluate(WORKER_COUNTER)
+        arrived += worker.evaluate("self.__spikeball.arrived.slice()")
     handled = page.evaluate("window.__spikeball.handled.slice()")
     inside = lambda ts: sum(since <= t <= until for t in ts)  # noqa: E731
     return inside(arrived), inside(handled)
