@@ -123,6 +123,24 @@ def press(page, key: str, game: GameClient, predicate, seconds: float = 20.0) ->
     raise AssertionError(f"pressing {key} never had its effect: {game()}")
 
 
+def toggle(checkbox, game: GameClient, predicate, seconds: float = 30.0) -> dict:
+    """Click `checkbox` until the game state shows its effect; clicked again only while the page
+    still shows the box as it was (the click never reached the page). The first state for
+    which `predicate` holds."""
+    before = checkbox.is_checked()
+    for _ in range(3):
+        click(checkbox)
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            state = game()
+            if predicate(state):
+                return state
+            time.sleep(0.1)
+        if checkbox.is_checked() != before:
+            raise AssertionError(f"the page's box changed but the match never did: {game()}")
+    raise AssertionError(f"clicking the box never changed it in the page: {game()}")
+
+
 def click(locator) -> None:
     """A click delivered as a DOM event: with software WebGL the page's main thread is busy
     drawing, and Playwright's pointer click can wait on it for longer than its timeout."""

@@ -23,6 +23,7 @@ from pages import (
     stop,
     team_pixels,
     throttle_drawing,
+    toggle,
     wait_for_url,
     wait_until_drawn,
     yellow,
@@ -160,5 +161,4 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
 def test_unticking_gravity_changes_the_matchs_parameters(served):
     _, page, game, _ = served
     assert game()["params"]["gravity"] is True
-    click(page.get_by_label("Gravity"))
-    game.wait(lambda g: g["params"]["gravity"] is False)
+    toggle(page.get_by_label("Gravity"), game, lambda g: g["params"]["gravity"] is False)

@@ -7,7 +7,9 @@ Zenoh client shows in every browser within a frame.
 
 from __future__ import annotations
 
+import traceback
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any, Protocol
 
 import viser
@@ -36,6 +38,7 @@ class Controls:
 
     def __init__(self, gui: viser.GuiApi, steer: Steer, match_id: str) -> None:
         self.steer = steer
+        self._commands = ThreadPoolExecutor(max_workers=1, thread_name_prefix="viewer-commands")
         gui.configure_theme(control_width="medium")
         self.board = gui.add_markdown("**connecting...**")
         with gui.add_folder("Play"):
@@ -78,15 +81,16 @@ class Controls:
         self.b_reset.on_click(
             _call(lambda: s.command({"op": "reset", "seed": int(self.seed.value)}))
         )
-        self.timeline.on_update(_user(lambda: s.command({"op": "seek", "t": self.timeline.value})))
+        user = self._user
+        self.timeline.on_update(user(self.timeline, lambda t: s.command({"op": "seek", "t": t})))
         for handle, name in ((self.speed, "realtime_factor"), (self.ball_speed, "ball_speed"),
                              (self.pass_p, "pass_probability"), (self.gravity, "gravity")):  # fmt: skip
-            handle.on_update(_user(_setter(s, handle, name)))
+            handle.on_update(user(handle, _setter(s, name)))
         self.camera.on_click(_client(lambda c, e: s.choose_camera(c, e.target.value)))
         for box in (self.trail, self.prediction):
             box.on_update(lambda _: s.show_overlay(trail=self.trail.value,
                                                    prediction=self.prediction.value))  # fmt: skip
-        self.match.on_update(_user(lambda: s.pick_match(self.match.value)))
+        self.match.on_update(user(self.match, s.pick_match))
         self.b_export.on_click(_client(lambda c, _: s.export(c)))
         keys = (("Pause / resume", "space", s.toggle_pause),
                 ("Seek back 1 s", "arrowleft", lambda: s.seek_by(-SEEK_STEP)),
@@ -94,6 +98,22 @@ class Controls:
         for label, key, action in keys:
             command = gui.add_command(label, hotkey=key)  # type: ignore[arg-type]
             command.on_trigger(_call(action))
+
+    def _user(self, handle: Any, action: Callable[[Any], Any]) -> Callable[[viser.GuiEvent], Any]:
+        """An update callback calling `action` with the value a browser gave `handle`.
+
+        A coroutine: viser awaits it on its event loop right after storing the browser's value,
+        so the value is read before `sync` can show the match's (older) state in the control;
+        viser's thread-pool callbacks read it later and could send that older state back. The
+        action (a blocking query) runs on one command thread, in the order of the changes.
+        Server-side changes (`sync`) call it too, without a client: those are ignored.
+        """
+
+        async def on_update(event: viser.GuiEvent) -> None:
+            if event.client is not None:
+                self._commands.submit(action, handle.value).add_done_callback(_report)
+
+        return on_update
 
     def show_matches(self, alive: tuple[str, ...], current: str) -> None:
         """List `alive` matches (and `current`, even while it is away) in the dropdown."""
@@ -144,19 +164,13 @@ class Controls:
         self.events_md.content = "\n\n".join(lines) or "_no events yet_"
 
 
-def _user(action: Callable[[], Any]) -> Callable[[viser.GuiEvent], None]:
-    """An update callback acting only on a change made in a browser (viser also calls it, later
-    and on another thread, when `Controls.sync` shows the match's state)."""
-
-    def on_update(event: viser.GuiEvent) -> None:
-        if event.client is not None:
-            action()
-
-    return on_update
+def _setter(steer: Steer, name: str) -> Callable[[Any], Any]:
+    return lambda value: steer.command({"op": "set", "params": {name: value}})
 
 
-def _setter(steer: Steer, handle: Any, name: str) -> Callable[[], Any]:
-    return lambda: steer.command({"op": "set", "params": {name: handle.value}})
+def _report(done: Future) -> None:
+    if done.exception() is not None:
+        traceback.print_exception(done.exception())
 
 
 def _call(action: Callable[[], Any]) -> Callable[[Any], None]:

@@ -1,0 +1,90 @@
+"""The panel's controls send what a browser set, even when the panel shows the match's older
+state before the command goes out (on a real viser server on loopback)."""
+
+from __future__ import annotations
+
+import asyncio
+import inspect
+import threading
+
+import pytest
+import viser
+
+from server.viewer.controls import Controls
+from server.wire.session import free_port
+
+
+class _HeldSteer:
+    """Records commands; the first one waits until `release` (a busy command thread)."""
+
+    def __init__(self) -> None:
+        self.sent: list[dict] = []
+        self.release = threading.Event()
+        self.done = threading.Event()
+
+    def command(self, op: dict) -> dict:
+        self.release.wait(10.0)
+        self.sent.append(op)
+        self.done.set()
+        return {"ok": True}
+
+    def toggle_pause(self) -> None: ...
+    def seek_by(self, seconds: float) -> None: ...
+    def choose_camera(self, client, preset: str) -> None: ...
+    def export(self, client) -> None: ...
+    def pick_match(self, match_id: str) -> None: ...
+    def show_overlay(self, *, trail: bool, prediction: bool) -> None: ...
+
+
+@pytest.fixture
+def server():
+    server = viser.ViserServer(host="127.0.0.1", port=free_port("127.0.0.1"), verbose=False)
+    yield server
+    server.stop()
+
+
+def _browser_sets(handle, value) -> list:
+    """What viser does with a browser's change: store the value, await the coroutine callbacks
+    on its event loop, and queue the others for its thread pool (returned: they run later)."""
+    handle._impl.value = value
+    event = viser.GuiEvent(client=object(), client_id=1, target=handle)  # type: ignore[arg-type]
+    later = []
+    for cb in handle._impl.update_cb:
+        if inspect.iscoroutinefunction(cb):
+            asyncio.run(cb(event))
+        else:
+            later.append(lambda cb=cb: threading.Thread(target=cb, args=(event,)).start())
+    return later
+
+
+@pytest.mark.parametrize(
+    ("control", "value", "expected"),
+    [
+        ("gravity", False, {"op": "set", "params": {"gravity": False}}),
+        ("pass_p", 0.25, {"op": "set", "params": {"pass_probability": 0.25}}),
+        ("timeline", 0.5, {"op": "seek", "t": 0.5}),
+    ],
+)
+def test_a_browser_change_is_sent_even_if_the_panel_shows_the_old_state_first(
+    server, control, value, expected
+):
+    steer = _HeldSteer()
+    controls = Controls(server.gui, steer, "m")
+    handle = getattr(controls, control)
+    old = handle.value
+    later = _browser_sets(handle, value)
+    handle.value = old  # `sync` shows the match's state, which has not changed yet.
+    for run in later:
+        run()
+    steer.release.set()
+    assert steer.done.wait(10.0)
+    assert steer.sent == [expected]
+
+
+def test_a_change_made_by_the_panel_itself_sends_nothing(server):
+    steer = _HeldSteer()
+    steer.release.set()
+    controls = Controls(server.gui, steer, "m")
+    controls.gravity.value = False  # As `sync` does.
+    assert not steer.done.wait(0.5)
+    assert steer.sent == []
