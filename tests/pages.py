@@ -109,17 +109,24 @@ class GameClient:
         self.session.close()
 
 
+def _first_state(game: GameClient, predicate, seconds: float) -> dict | None:
+    """The first game state within `seconds` [s] for which `predicate` holds, or ``None``."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        state = game()
+        if predicate(state):
+            return state
+        time.sleep(0.1)
+    return None
+
+
 def press(page, key: str, game: GameClient, predicate, seconds: float = 20.0) -> dict:
     """Press `key` until the game state shows its effect (a press can be lost while the page
     loads its first frames); the first state for which `predicate` holds."""
     for _ in range(3):
         page.keyboard.press(key)
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            state = game()
-            if predicate(state):
-                return state
-            time.sleep(0.1)
+        if (state := _first_state(game, predicate, seconds)) is not None:
+            return state
     raise AssertionError(f"pressing {key} never had its effect: {game()}")
 
 
@@ -130,12 +137,8 @@ def toggle(checkbox, game: GameClient, predicate, seconds: float = 30.0) -> dict
     before = checkbox.is_checked()
     for _ in range(3):
         click(checkbox)
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            state = game()
-            if predicate(state):
-                return state
-            time.sleep(0.1)
+        if (state := _first_state(game, predicate, seconds)) is not None:
+            return state
         if checkbox.is_checked() != before:
             raise AssertionError(f"the page's box changed but the match never did: {game()}")
     raise AssertionError(f"clicking the box never changed it in the page: {game()}")
