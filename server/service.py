@@ -60,6 +60,9 @@ class MatchService:
         self.stop = False
         """Set to end `run` (a signal handler may set it)."""
         self._pacer = Pacer()
+        self._min_sleep = min(0.002, 0.5 / cfg.rate)
+        """Shortest pacing sleep [s]: awake at least twice per state period, so that a fast
+        stream keeps its rate."""
         self._scene = encode_json(build_scene(self.match.physics.model, match_id=cfg.match_id))
         drop = zenoh.CongestionControl.DROP
         self._pub_state = session.declare_publisher(
@@ -99,9 +102,7 @@ class MatchService:
             events = match.tick()
             if events:
                 self._publish_events(events)
-            # Awake at least twice per state period, so that a fast stream keeps its rate.
-            self._pacer.update(match.time, match.params.realtime_factor,
-                               min_sleep=min(0.002, 0.5 / self.cfg.rate))  # fmt: skip
+            self._pacer.update(match.time, match.params.realtime_factor, min_sleep=self._min_sleep)
         else:
             time.sleep(0.002)
         now = time.monotonic()
