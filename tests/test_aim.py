@@ -6,13 +6,16 @@ import numpy as np
 import pytest
 
 from control.ball import build_flight_config, build_hitting_zones, identify_impact_model
-from control.ball.aim import (
+from control.ball.aim import compute_feed_target, compute_spike_target
+from control.ball.mirror import compute_launch_velocity
+from control.ball.rebound import (
+    compute_clearances,
     compute_falls_back,
     compute_feed_score,
-    compute_feed_target,
-    compute_spike_target,
+    compute_feed_scores,
+    compute_rebound_clearance,
+    compute_rebounds,
 )
-from control.ball.mirror import compute_launch_velocity
 from sim import ArenaConfig
 from sim.arena import NET_SURFACE
 
@@ -70,3 +73,18 @@ def test_kill_spikes_never_aim_at_a_rebound_back_onto_the_set(world, seed):
         flight_time=T, aim_noise=0.02,
     )  # fmt: skip
     assert not compute_falls_back(target, _landing_velocity(target, flight, T), net, flight)
+
+
+def test_rebounds_of_many_landings_score_as_each_alone(world):
+    flight, net, zones = world
+    rng = np.random.default_rng(3)
+    pos = np.column_stack([rng.uniform(-0.4, 0.4, (40, 2)), np.full(40, 0.35)])
+    vel = np.column_stack([rng.uniform(-3, 3, (40, 2)), rng.uniform(-6, -0.5, 40)])
+    rebounds = compute_rebounds(pos, vel, net, flight)
+    assert rebounds.falls_back.any() and not rebounds.falls_back.all()
+    scores = compute_feed_scores(rebounds, zones[1])
+    clearances = compute_clearances(rebounds, zones[1:3])
+    for k in range(40):
+        assert scores[k] == compute_feed_score(pos[k], vel[k], zones[1], net, flight)
+        assert clearances[k] == compute_rebound_clearance(pos[k], vel[k], zones[1:3], net, flight)
+        assert rebounds.falls_back[k] == compute_falls_back(pos[k], vel[k], net, flight)

@@ -9,12 +9,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from control.ball.aim import (
-    TargetConfig,
-    compute_pass_target,
-    compute_rebound_clearance,
-    compute_spike_target,
-)
+from control.ball.aim import TargetConfig, compute_pass_target, compute_spike_target
 from control.ball.flight import build_flight_config, compute_flight
 from control.ball.impact import ImpactModel, identify_impact_model
 from control.ball.intercept import ArmTiming, build_hitting_zones
@@ -25,6 +20,7 @@ from control.ball.mirror import (
     compute_mirror_law,
 )
 from control.ball.net_replay import ContactReplay
+from control.ball.rebound import compute_rebound_clearance
 from control.ball.strike import NoStrike, StrikeState, compute_strike
 from server.bench.strike import measure_strikes
 from sim import ArenaConfig

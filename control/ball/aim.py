@@ -2,7 +2,7 @@
 or above the partner (a pass).
 
 Net aim points are the ball centre at contact, searched on rings of candidate points inside the rim
-and judged by the predicted net rebound (`compute_rebound`): a rebound that comes down on the set
+and judged by the predicted net rebound (`control.ball.rebound`): a rebound that comes down on the set
 again loses the point. Every function is pure given a seeded ``numpy.random.Generator``; the aim
 noise is the only random part.
 """
@@ -19,9 +19,7 @@ from control.ball.flight import FlightConfig
 from control.ball.impact import ImpactModel
 from control.ball.intercept import ArmTiming, HittingZone
 from control.ball.mirror import compute_launch_velocity, compute_min_speed_time
-
-_REBOUND_TIMES = np.linspace(0.0, 1.5, 151)[:, None]
-"""Sample times of a net rebound, every 10 ms for 1.5 s [s]."""
+from control.ball.rebound import Rebounds, compute_clearances, compute_feed_scores, compute_rebounds
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -53,102 +51,32 @@ class TargetConfig:
     """Extra time the partner gets beyond its reach time [s]."""
 
 
-# --- the net rebound ------------------------------------------------------------------------------
-def _fly_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> np.ndarray:
-    """Ball centres of the net rebound at `_REBOUND_TIMES`, shape (151, 3) [m]."""
-    v = net.compute_exit_velocity(np.asarray(land_vel, dtype=float), np.array([0.0, 0.0, 1.0]))
-    return np.asarray(land_pos) + v * _REBOUND_TIMES + 0.5 * flight.g_vec * _REBOUND_TIMES**2
-
-
-def _cut_rebound(pts: np.ndarray, flight: FlightConfig) -> tuple[np.ndarray, bool]:
-    """`pts` up to the rebound's first return to the net's height, and whether it falls back."""
-    above = pts[:, 2] > flight.net_height + flight.ball_radius
-    above[0] = True  # The landing point itself.
-    if above.all():
-        return pts, False
-    first_low = int(np.argmin(above))
-    falls_back = math.hypot(*pts[first_low, :2]) < flight.net_radius + 2 * flight.ball_radius
-    return pts[:first_low], falls_back
-
-
-def compute_rebound(land_pos, land_vel, net: ImpactModel, flight: FlightConfig):
-    """The net rebound of a ball landing at `land_pos` with `land_vel`, sampled every 10 ms for
-    1.5 s, up to its first return to the net's height: ``(points (n, 3) [m], falls_back)`` where
-    `falls_back` says it comes down on the set again (a fault: "the ball bounces and falls back
-    onto the net or rim")."""
-    return _cut_rebound(_fly_rebound(land_pos, land_vel, net, flight), flight)
-
-
-def compute_falls_back(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> bool:
-    """Whether the net rebound of a ball landing at `land_pos` with `land_vel` comes down on the
-    set again."""
-    return compute_rebound(land_pos, land_vel, net, flight)[1]
-
-
-def _clearance(pts: np.ndarray, opponents: Sequence[HittingZone]) -> float:
-    pts = pts[pts[:, 2] > 0.0]
-    best = math.inf
-    for zone in opponents:
-        inside = (pts[:, 2] >= zone.z_min) & (pts[:, 2] <= zone.z_max)
-        if inside.any():
-            rho = np.hypot(pts[inside, 0] - zone.center[0], pts[inside, 1] - zone.center[1])
-            best = min(best, float((rho - zone.r_max).min()))
-    return best if math.isfinite(best) else 10.0
-
-
-def compute_rebound_clearance(
-    land_pos, land_vel, opponents: Sequence[HittingZone], net: ImpactModel, flight: FlightConfig
-) -> float:
-    """How far the net rebound (over 1.5 s) stays from the opponents' zones [m] (larger is better):
-    the smallest horizontal distance outside any opponent's outer circle while the ball is within
-    that opponent's height window (0 or less: the rebound enters the zone; 10 if never in one)."""
-    return _clearance(_fly_rebound(land_pos, land_vel, net, flight), opponents)
-
-
-def compute_feed_score(
-    land_pos, land_vel, zone: HittingZone, net: ImpactModel, flight: FlightConfig
-) -> float:
-    """How well the net rebound of a ball landing at `land_pos` with `land_vel` suits `zone` (>= 0
-    is good, larger is better): one minus the least normalised distance between the rebound and
-    the middle of the zone (mid radius, mid height) over its first 1.5 s; ``-inf`` when the
-    rebound falls back onto the set."""
-    pts, falls_back = compute_rebound(land_pos, land_vel, net, flight)
-    if falls_back or not len(pts):
-        return -math.inf
-    rho = np.hypot(pts[:, 0] - zone.center[0], pts[:, 1] - zone.center[1])
-    rho_mid = 0.5 * (zone.r_min + zone.r_max)
-    z_mid = 0.5 * (zone.z_min + zone.z_max)
-    half_width = 0.5 * (zone.r_max - zone.r_min)
-    half_height = 0.5 * (zone.z_max - zone.z_min)
-    miss = np.hypot((rho - rho_mid) / half_width, (pts[:, 2] - z_mid) / half_height)
-    return float(1.0 - miss.min())
-
-
 # --- aim points on the net ------------------------------------------------------------------------
 def _search_net(
     hit_pos, flight_time: float, flight: FlightConfig, *, margin: float, rings: int, sectors: int,
-    score: Callable[[np.ndarray, np.ndarray], float],
+    score: Callable[[Rebounds], np.ndarray], net: ImpactModel,
 ) -> tuple[np.ndarray, float, float]:  # fmt: skip
     """The net point (the centre, then `rings` rings of `sectors` points inside
-    ``surface_radius - r_ball - margin``) whose ``score(point, landing velocity)`` is highest for
-    a shot from `hit_pos` in `flight_time` [s] (the centre if none beats ``-inf``): ``(point,
-    score, radius searched)``."""
+    ``surface_radius - r_ball - margin``) whose rebound's ``score`` (one per point, from
+    `compute_rebounds`) is highest for a shot from `hit_pos` in `flight_time` [s] (the first of
+    equal ones; the centre if none beats ``-inf``): ``(point, score, radius searched)``."""
     r_max = flight.surface_radius - flight.ball_radius - margin
     z = flight.net_height + flight.ball_radius
-    best, best_score = np.array([0.0, 0.0, z]), -math.inf
-    for i in range(rings + 1):
+    points = [(0.0, 0.0, z)]
+    for i in range(1, rings + 1):
         rho = r_max * i / rings
-        for j in range(sectors if i else 1):
+        for j in range(sectors):
             a = 2 * math.pi * j / sectors
-            p = np.array([rho * math.cos(a), rho * math.sin(a), z])
-            v_land = (
-                compute_launch_velocity(hit_pos, p, flight_time, flight.g_vec)
-                + flight.g_vec * flight_time
-            )
-            s = score(p, v_land)
-            if s > best_score + 1e-9:
-                best, best_score = p, s
-    return best, best_score, r_max
+            points.append((rho * math.cos(a), rho * math.sin(a), z))
+    candidates = np.array(points)
+    v_land = compute_launch_velocity(hit_pos, candidates, flight_time, flight.g_vec)
+    v_land += flight.g_vec * flight_time
+    scores = score(compute_rebounds(candidates, v_land, net, flight)).tolist()
+    best, best_score = 0, -math.inf
+    for k, s in enumerate(scores):
+        if s > best_score + 1e-9:
+            best, best_score = k, s
+    return candidates[best], best_score, r_max
 
 
 def _add_aim_noise(point, rng: np.random.Generator, aim_noise: float, r_max: float) -> np.ndarray:
@@ -172,15 +100,14 @@ def compute_spike_target(
     of `aim_noise` [m] (kept ``spike_margin`` inside the rim)."""
     cfg = cfg or TargetConfig()
 
-    def score(p, v_land) -> float:
-        pts = _fly_rebound(p, v_land, net, flight)
-        if _cut_rebound(pts, flight)[1]:
-            return -math.inf  # A rebound back onto the set loses the point.
-        return _clearance(pts, opponents)
+    def score(rebounds: Rebounds) -> np.ndarray:
+        clearances = compute_clearances(rebounds, opponents)
+        clearances[rebounds.falls_back] = -math.inf  # A rebound back onto the set loses the point.
+        return clearances
 
     best, _, r_max = _search_net(
         hit_pos, flight_time, flight, margin=cfg.spike_margin, rings=cfg.spike_rings,
-        sectors=cfg.spike_sectors, score=score,
+        sectors=cfg.spike_sectors, score=score, net=net,
     )  # fmt: skip
     return _add_aim_noise(best, rng, aim_noise, r_max)
 
@@ -196,7 +123,8 @@ def compute_feed_target(
     cfg = cfg or TargetConfig()
     best, best_score, r_max = _search_net(
         hit_pos, flight_time, flight, margin=cfg.feed_margin, rings=cfg.feed_rings,
-        sectors=cfg.feed_sectors, score=lambda p, v: compute_feed_score(p, v, zone, net, flight),
+        sectors=cfg.feed_sectors, score=lambda rebounds: compute_feed_scores(rebounds, zone),
+        net=net,
     )  # fmt: skip
     return _add_aim_noise(best, rng, aim_noise, r_max), best_score
 
