@@ -219,6 +219,15 @@ class ArenaKinematics:
         pin.forwardKinematics(model, data, q)
         return pin.updateFramePlacement(model, data, self._arm_frames[robot])
 
+    def compute_paddle_frame(self, robot: int, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`compute_paddle_transform` and `compute_paddle_jacobian` from one kinematics pass:
+        face centre [m], rotation (3, 3) and Jacobian (6, 7), views valid until the next call
+        for `robot` (`q` must be a finite float array of shape (7,))."""
+        model, data, frame = self.arm_models[robot], self._arm_datas[robot], self._arm_frames[robot]
+        jac = pin.computeFrameJacobian(model, data, q, frame, _LWA)
+        pose = data.oMf[frame]  # Set by the same pass, as `updateFramePlacement` would.
+        return pose.translation, pose.rotation, jac
+
     def compute_paddle_jacobian(self, robot: int, q) -> np.ndarray:
         """Paddle Jacobian (6, 7): rows 0-2 linear velocity of the face centre, 3-5 angular
         velocity, both along world axes [m/rad, 1]."""

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from control.kinematics import NQ, ArenaKinematics
-from control.linalg import solve_linear
+from control.linalg import clip, solve_linear
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -103,37 +103,47 @@ def compute_pose_ik(
     zone_lo, zone_hi = kin.lower + cfg.limit_zone, kin.upper - cfg.limit_zone
     inv_speed = 1.0 / kin.speed_limits
     weight = (kin.speed_limits.min() * inv_speed) ** 2 * (cfg.null_gain / (1.0 + cfg.minmax_gain))
-    q = np.clip(q_seed, lo, hi)
+    push_gain, minmax_gain = cfg.null_gain * cfg.limit_weight, cfg.minmax_gain
+    q = clip(q_seed, lo, hi)
     damp = cfg.damping * np.eye(6)
     a = np.empty((6, NQ))
+    a_pos, a_rot = a[:3], a[3:]
     e = np.empty(6)
+    e_pos, e_rot = e[:3], e[3:]
+    skew = np.zeros((3, 3))
+    zero = np.zeros(NQ)
     tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
+    max_step = cfg.max_step
     settle = 0
+    sub, maximum, mm = np.subtract, np.maximum, np.matmul
     for _ in range(cfg.iterations):
-        p, rot = kin.compute_paddle_transform(robot, q)
-        jac = kin.compute_paddle_jacobian(robot, q)
-        n0, n1, n2 = rot[:, 2]
-        np.subtract(face_pos, p, out=e[:3])
-        np.subtract(normal, rot[:, 2], out=e[3:])
-        if e[:3] @ e[:3] < tol_pos and e[3:] @ e[3:] < tol_n:
+        p, rot, jac = kin.compute_paddle_frame(robot, q)
+        n = rot[:, 2]
+        sub(face_pos, p, out=e_pos)
+        sub(normal, n, out=e_rot)
+        if e_pos.dot(e_pos) < tol_pos and e_rot.dot(e_rot) < tol_n:
             settle += 1
             if settle > cfg.settle_iterations:
                 break
         # d n / dq = (J_w columns) x n = -[n]x J_w.
-        a[:3] = jac[:3]
-        np.matmul(np.array(((0.0, n2, -n1), (-n2, 0.0, n0), (n1, -n0, 0.0))), jac[3:], out=a[3:])
-        push = np.maximum(zone_lo - q, 0.0)
-        push -= np.maximum(q - zone_hi, 0.0)
-        r = np.abs(q - q_ref) * inv_speed
+        n0, n1, n2 = n
+        skew[0, 1], skew[0, 2], skew[1, 0] = n2, -n1, -n2
+        skew[1, 2], skew[2, 0], skew[2, 1] = n0, n1, -n0
+        a_pos[...] = jac[:3]
+        mm(skew, jac[3:], out=a_rot)
+        push = maximum(zone_lo - q, zero)
+        push -= maximum(q - zone_hi, zero)
+        to_ref = q_ref - q
+        r = np.abs(to_ref) * inv_speed
         r /= r.max() + 1e-9
-        secondary = weight * (1.0 + cfg.minmax_gain * r**4) * (q_ref - q)
-        secondary += (cfg.null_gain * cfg.limit_weight) * push
+        secondary = weight * (1.0 + minmax_gain * r**4) * to_ref
+        secondary += push_gain * push
         # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
         step = secondary + a.T @ solve_linear(a @ a.T + damp, e - a @ secondary)
         biggest = float(np.abs(step).max())
-        if biggest > cfg.max_step:
-            step *= cfg.max_step / biggest
-        q = np.clip(q + step, lo, hi)
+        if biggest > max_step:
+            step *= max_step / biggest
+        q = clip(q + step, lo, hi)
     p, rot = kin.compute_paddle_transform(robot, q)
     return q, float(np.linalg.norm(face_pos - p)), _normal_error(rot[:, 2], normal)[1]
 
