@@ -1,6 +1,7 @@
-"""The arm driver: the four arms' current joint plans turned into joint torques every substep.
+"""The arm driver: the four arms' current joint plans turned into joint torques at the control rate.
 
-Every physics substep (between ``mj_step1`` and ``mj_step2``, see `sim.Physics.step`)::
+Every `ArenaConfig.control_period` physics substeps (between ``mj_step1`` and ``mj_step2``, see
+`sim.Physics.step`; the torques are held in between)::
 
     plans --PaddleTracker--> paddle targets (pose, velocity, acceleration, posture)
           --OperationalSpaceController--> joint torques (4, 7)
@@ -10,7 +11,7 @@ strategy only decides which plans the arms follow (it plans with the driver's ki
 
 If the controller fails (for instance `NonFiniteControl`: a NaN or infinity anywhere in its
 inputs), no torque of it is sent: every arm is held by damped gravity compensation for that
-substep and the failure is kept in `fault` for the match to void the rally.
+control step and the failure is kept in `fault` for the match to void the rally.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ _HOLD_DAMPING = 5.0
 
 
 class ArmDriver:
-    """Joint torques of all four arms from their joint plans, one batched step per substep."""
+    """Joint torques of all four arms from their joint plans, one batched step per control step."""
 
     def __init__(self, physics: Physics, osc: OscConfig | None = None) -> None:
         self.physics = physics
@@ -39,7 +40,7 @@ class ArmDriver:
         """Pinocchio model of the four arms (shared with the planner, which runs between ticks)."""
         self.osc = OperationalSpaceController(self.kin, osc)
         self.targets = self.osc.build_targets()
-        """Paddle targets of the last substep."""
+        """Paddle targets of the last control step."""
         self.tracker = PaddleTracker(self.kin)
         self.plans: Sequence[JointPlan] = ()
         """The plans the arms follow (set by the match after every decision)."""
@@ -75,7 +76,7 @@ class ArmDriver:
         return fault
 
     def update_plans(self, plans: Sequence[JointPlan]) -> None:
-        """Follow `plans` from the next substep on."""
+        """Follow `plans` from the next control step on."""
         self.plans = plans
 
     def reset(self, plans: Sequence[JointPlan]) -> None:

@@ -1,5 +1,5 @@
 """Strategy: who plays the ball, pass or spike and where to. Decisions only: it chooses the arms'
-joint plans, and the arm driver (`control.driver`) turns them into torques every substep.
+joint plans, and the arm driver (`control.driver`) turns them into torques at the control rate.
 
 Decisions are made when the ball leaves the net or a robot (and when gravity is switched): who may
 play the ball next, with what intent (the possession's plan, drawn from the match's one random
@@ -112,7 +112,7 @@ class Strategy:
         return self._pending is not None
 
     def continue_planning(self, obs: Observation) -> list[AttemptEvent]:
-        """One more step of the touch being planned (at most one arm plan, ~10 ms): its attempt
+        """One more step of the touch being planned (at most one part of an arm plan, a few ms): its attempt
         once it is planned, ``[]`` while it is not (or when nothing works)."""
         pending = self._pending
         if pending is None:

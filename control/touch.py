@@ -184,8 +184,9 @@ class TouchPlanner:
         """The touch of the first of `eligible` to reach the ball (no earlier than `not_before`
         [s], e.g. the net contact an opponent must wait for), planned step by step.
 
-        Yields ``None`` once the target is chosen and after each arm plan that failed (the
-        expensive steps, ~10 ms each) and the `PlannedTouch` when one works; ends without one
+        Yields ``None`` once the target is chosen, between the parts of each arm plan
+        (`ArmPlanner.plan_strike_steps`, a few ms each) and after each arm plan that failed, and
+        the `PlannedTouch` when one works; ends without one
         when nothing works. A caller may run one step per tick, so that planning never holds a
         tick for long. `plans`: the arms' current joint plans (a pass's partner is checked from
         where its plan has it when the pass leaves; default: where it is now, at rest).
@@ -260,7 +261,7 @@ class TouchPlanner:
             if isinstance(strike, NoStrike):
                 self.failures[f"{intent.value}: {strike.reason}"] += 1
                 continue
-            plan = self._plan_arm(robot, q, dq, now, strike)
+            plan = yield from self._plan_arm(robot, q, dq, now, strike)
             if isinstance(plan, PlanFailure):
                 self.failures[f"{intent.value}: arm: {plan.reason.split(':')[0]}"] += 1
                 yield None
@@ -275,8 +276,9 @@ class TouchPlanner:
             return
 
     def _plan_arm(self, robot: int, q, dq, now: float, strike: StrikeState):
-        """`robot`'s joint plan from (`q`, `dq`) at `now` [s] through `strike`, back to ready."""
-        return self.planner.plan_strike(
+        """`robot`'s joint plan from (`q`, `dq`) at `now` [s] through `strike`, back to ready, step
+        by step (`ArmPlanner.plan_strike_steps`: use with ``yield from``)."""
+        return self.planner.plan_strike_steps(
             robot, q, dq, now=now, t_hit=strike.t_hit, face_pos=strike.face_pos,
             normal=strike.normal, paddle_speed=strike.paddle_speed, ready_q=self.ready_q,
         )  # fmt: skip
@@ -315,7 +317,7 @@ class TouchPlanner:
             )  # fmt: skip
             if isinstance(mate_strike, NoStrike):
                 continue
-            plan = self._plan_arm(mate, q, dq, strike.t_exit, mate_strike)
+            plan = yield from self._plan_arm(mate, q, dq, strike.t_exit, mate_strike)
             if not isinstance(plan, PlanFailure):
                 return True
             yield None

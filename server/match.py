@@ -1,4 +1,4 @@
-"""The match loop: ``tick`` = physics (arms driven every substep) -> referee -> strategy -> publish.
+"""The match loop: ``tick`` = physics (arms driven at the control rate) -> referee -> strategy -> publish.
 
 One thread owns everything here. Commands from other threads are queued (`submit`) and drained
 at the start of a tick, so a command never runs in the middle of one.
@@ -101,7 +101,7 @@ class Match:
     def tick(self) -> list[Event]:
         """Advance one control period; return the events it produced.
 
-        The pipeline: commands -> keyframe -> (toss) -> physics with the arm driver every substep
+        The pipeline: commands -> keyframe -> (toss) -> physics with the arm driver at its rate
         -> referee -> hit-success bookkeeping -> strategy decisions -> publish.
         """
         out: list[Event] = []

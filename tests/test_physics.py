@@ -33,6 +33,36 @@ def test_restore_then_same_controls_reproduce_the_trajectory_bit_for_bit(physics
     assert first_events == second_events
 
 
+def test_control_is_computed_every_control_period_and_held_in_between(physics):
+    period = physics.cfg.control_period
+    assert period > 1
+    pd = JointPD(physics)
+    pd.target[:, 0] += 0.4
+    calls: list[float] = []
+
+    def control():
+        calls.append(physics.time)
+        return pd.compute()
+
+    ctrl = []
+    for _ in range(3 * period):
+        physics.step(1, control=control)
+        ctrl.append(physics.data.ctrl.copy())
+    dt = physics.model.opt.timestep
+    assert calls == pytest.approx([k * period * dt for k in range(3)])
+    for k in range(3 * period):  # Torques change only at the control steps.
+        assert np.array_equal(ctrl[k], ctrl[k - k % period])
+    assert not np.array_equal(ctrl[0], ctrl[period])
+    # A snapshot between two control steps holds the torques: the replay is exact.
+    physics.step(1, control=control)
+    snap = physics.snapshot()
+    first, _ = _run(physics, pd, 3 * period)
+    physics.data.ctrl[:] = 0.0  # The held torques come back with the restore.
+    physics.restore(snap)
+    second, _ = _run(physics, pd, 3 * period)
+    assert np.array_equal(first, second)
+
+
 def test_restore_brings_back_time_gravity_and_state_after_changes(physics):
     physics.step(10)
     snap = physics.snapshot()
@@ -80,7 +110,8 @@ def test_blown_up_state_is_reported_not_raised(physics):
 )  # fmt: skip
 def test_joint_pd_raises_instead_of_limit_torques_when_not_finite(physics, where, value, name):
     pd = JointPD(physics)
-    physics.step(1, control=pd.compute)
+    period = physics.cfg.control_period
+    physics.step(period, control=pd.compute)  # The next step computes the control again.
     previous, ctrl = pd.compute(), physics.data.ctrl.copy()  # `previous` is the reused buffer.
     if where == "target":
         pd.target[1, 3] = value

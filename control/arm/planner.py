@@ -1,6 +1,7 @@
 """Joint-space strike planning: inverse kinematics at the contact, ramp-cruise-ramp profiles.
 
-A strike (`ArmPlanner.plan_strike`) is planned in four steps:
+A strike (`ArmPlanner.plan_strike`, or `plan_strike_steps` a few ms at a time) is planned in four
+steps:
 
 1. Strike pose (`control.arm.strike_pose`): inverse kinematics of the face centre and normal
    (`control.arm.ik`), roll free, from several seeds and on either side of the disk (both faces
@@ -26,7 +27,9 @@ A strike (`ArmPlanner.plan_strike`) is planned in four steps:
 from __future__ import annotations
 
 import math
+from collections.abc import Generator
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -43,6 +46,8 @@ from control.arm.plan_config import ArmPlanConfig
 from control.arm.strike_pose import compute_strike_poses
 from control.kinematics import NQ, ArenaKinematics
 from sim.constants import check_robot
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,6 +71,15 @@ def _scalar(name: str, value) -> float:
     if not math.isfinite(value):
         raise ValueError(f"`{name}` must be a finite number, got {value!r}")
     return float(value)
+
+
+def run_to_end(steps: Generator[None, None, T]) -> T:
+    """Run a step-by-step computation (a generator that yields ``None``) to its return value."""
+    while True:
+        try:
+            next(steps)
+        except StopIteration as stop:
+            return stop.value
 
 
 class ArmPlanner:
@@ -103,7 +117,15 @@ class ArmPlanner:
         return n / norm
 
     # --- strikes -----------------------------------------------------------------------------
-    def plan_strike(
+    def plan_strike(self, robot: int, q0, dq0, **strike) -> JointPlan | PlanFailure:
+        """`plan_strike_steps` run to the end: the plan, or why there is none.
+
+        Raises:
+            ValueError: unknown robot or non-finite input (before anything else happens).
+        """
+        return run_to_end(self.plan_strike_steps(robot, q0, dq0, **strike))
+
+    def plan_strike_steps(
         self,
         robot: int,
         q0,
@@ -115,14 +137,17 @@ class ArmPlanner:
         normal,
         paddle_speed: float,
         ready_q=None,
-    ) -> JointPlan | PlanFailure:
-        """Approach, contact at `t_hit`, follow-through and return to `ready_q` (default: ready).
+    ) -> Generator[None, None, JointPlan | PlanFailure]:
+        """Approach, contact at `t_hit`, follow-through and return to `ready_q` (default: ready),
+        planned step by step: ``None`` is yielded after the inverse kinematics and after each
+        strike pose that fails (a few ms each); the plan, or why there is none, is the
+        generator's return value.
 
         At `t_hit` [s] the face centre is at `face_pos` [m], the face normal along `normal`, the
         paddle moving at ``paddle_speed * normal`` [m/s] without angular velocity.
 
         Raises:
-            ValueError: unknown robot or non-finite input (before anything else happens).
+            ValueError: unknown robot or non-finite input, at the call (before any step).
         """
         check_robot(robot)
         q0, dq0 = _vector("q0", q0, NQ), _vector("dq0", dq0, NQ)
@@ -130,6 +155,9 @@ class ArmPlanner:
         face_pos, normal = _vector("face_pos", face_pos, 3), self._unit(normal)
         speed = _scalar("paddle_speed", paddle_speed)
         ready = self.kin.ready_q if ready_q is None else _vector("ready_q", ready_q, NQ)
+        return self._strike_steps(robot, q0, dq0, now, t_hit, face_pos, normal, speed, ready)
+
+    def _strike_steps(self, robot, q0, dq0, now, t_hit, face_pos, normal, speed, ready):
         cfg, kin = self.cfg, self.kin
         lead = t_hit - now
         if lead < cfg.min_lead_time:
@@ -147,6 +175,7 @@ class ArmPlanner:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
         for pose in poses[: cfg.max_candidates]:
+            yield None
             q_hit, side = pose.q, pose.side
             result = self._strike_from_pose(
                 robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready

@@ -221,7 +221,8 @@ def run_bench_control(cmd: BenchControl) -> int:
     }
     plan_ms = np.array(plan_times) * 1e3
     print(
-        f"strikes: {cmd.strikes} (seed {cmd.seed}, robot {r}), control 1 kHz on a {dt * 1e3:g} ms physics step"
+        f"strikes: {cmd.strikes} (seed {cmd.seed}, robot {r}), control "
+        f"{1.0 / (dt * physics.cfg.control_period):g} Hz on a {dt * 1e3:g} ms physics step"
     )
     print(
         f"planner: {n_feasible} feasible ({share_feasible:.1%}); planning time median "
