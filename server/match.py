@@ -138,10 +138,13 @@ class Match:
             out.extend(self.attempts.update(game_events, now))
             if game_events and self.referee.phase in (Phase.DEAD_BALL, Phase.GAME_OVER):
                 self._after_point(now, out)
-            elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS):
+            elif self.referee.phase in (Phase.RALLY, Phase.SERVE_FLIGHT, Phase.SERVE_TOSS) and (
+                result.events or self.strategy.busy  # Else there is nothing to decide.
+            ):
                 obs = self.physics.observe()
-                self._decide(out, self.strategy.update, obs, result.events, self.referee,
-                             self.rng)  # fmt: skip
+                if result.events:
+                    self._decide(out, self.strategy.update, obs, result.events, self.referee,
+                                 self.rng)  # fmt: skip
                 if self.strategy.busy and self.strategy.steps == steps:
                     # One more step of the touch being planned (one per tick at most).
                     self._decide(out, self.strategy.continue_planning, obs)

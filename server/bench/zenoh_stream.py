@@ -4,7 +4,8 @@ The match is served in this process at real time (`MatchService` on a loopback p
 in another process (`server.bench.zenoh_subscriber`) measures the pose stream: messages per
 wall-clock second, one-way latency (its receive time minus the send time the message carries; one
 clock, one machine) and lost sequence numbers. This process measures the share of its loop's
-wall time spent encoding and putting messages.
+wall time spent encoding and putting messages, and the CPU time it used (all its threads) per
+wall-clock second: the cores the match process takes at real time.
 """
 
 from __future__ import annotations
@@ -60,9 +61,10 @@ def run_bench_zenoh(cmd: BenchZenoh) -> int:
             service.update()
         service.publish_seconds = 0.0
         sim0, wall0, ticks0 = service.match.time, time.perf_counter(), service.match.tick_count
+        cpu0 = time.process_time()
         while time.monotonic() - start < 2.0 + cmd.seconds and sub.poll() is None:
             service.update()
-        wall = time.perf_counter() - wall0
+        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         sim, ticks, published = (
             service.match.time - sim0,
             service.match.tick_count - ticks0,
@@ -84,11 +86,13 @@ def run_bench_zenoh(cmd: BenchZenoh) -> int:
         "realtime_factor": round(sim / wall, 3),
         "publish_share": round(published / wall, 4),
         "publish_us_per_tick": round(1e6 * published / max(ticks, 1), 2),
+        "match_cpu_cores": round(cpu / wall, 3),
         **stream,
     }
     print(
         f"match loop at {summary['realtime_factor']}x real time: publishing took "
-        f"{100 * summary['publish_share']:.2f} % of its wall time (goal < 3 %)"
+        f"{100 * summary['publish_share']:.2f} % of its wall time (goal < 3 %); the process "
+        f"(match loop and Zenoh) used {summary['match_cpu_cores']} of a core (goal < 0.25)"
     )
     print(
         f"subscriber (another process): {stream['messages_per_s']:.1f} state messages/s "
