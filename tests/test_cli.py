@@ -198,3 +198,4 @@ def test_bench_zenoh_measures_a_subscriber_in_another_process_and_ends_with_json
     summary = json.loads(out.stdout.strip().splitlines()[-1])
     assert summary["bench"] == "zenoh" and summary["messages"] > 0 and summary["lost"] >= 0
     assert 0.0 < summary["publish_share"] < 1.0 and summary["latency_ms_median"] > 0.0
+    assert 0.0 < summary["match_cpu_cores"] < 2.0  # This process's CPU per wall second.
