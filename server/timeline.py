@@ -58,7 +58,10 @@ class Timeline:
                 out.append(self._replay.popleft())
             self.applied.extend(out)
             return [(c.name, c.value) for c in out]
-        taken, self.pending = self.pending, []
+        taken = self.pending
+        if not taken:
+            return taken  # Nothing submitted (most ticks): the empty list itself.
+        self.pending = []
         self.applied.extend(Command(tick=tick, name=n, value=v) for n, v in taken)
         return taken
 
