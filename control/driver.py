@@ -1,7 +1,7 @@
 """The arm driver: the four arms' current joint plans turned into joint torques at the control rate.
 
-Every `ArenaConfig.control_period` physics substeps (between ``mj_step1`` and ``mj_step2``, see
-`sim.Physics.step`; the torques are held in between)::
+At the control rate (`ControlRate`: every 4th physics step, 250 Hz; between ``mj_step1`` and
+``mj_step2``, see `sim.Physics.step`; the torques are held in between)::
 
     plans --PaddleTracker--> paddle targets (pose, velocity, acceleration, posture)
           --OperationalSpaceController--> joint torques (4, 7)
@@ -17,6 +17,7 @@ control step and the failure is kept in `fault` for the match to void the rally.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,16 +27,33 @@ from control.arm.osc_config import OscConfig
 from control.arm.tracker import PaddleTracker
 from control.kinematics import ArenaKinematics
 from sim import Physics
+from sim.config import check_count
 
 _HOLD_DAMPING = 5.0
 """Joint damping of the hold after a controller failure [N m s/rad]."""
 
 
+@dataclass(frozen=True, kw_only=True)
+class ControlRate:
+    """How often the control law runs."""
+
+    period: int = 4
+    """Physics steps between two computations of the law, whose torques are held in between
+    (4: 250 Hz on the 1 ms step)."""
+
+    def __post_init__(self) -> None:
+        check_count("period", self.period, 1, 20)
+
+
 class ArmDriver:
     """Joint torques of all four arms from their joint plans, one batched step per control step."""
 
-    def __init__(self, physics: Physics, osc: OscConfig | None = None) -> None:
+    def __init__(
+        self, physics: Physics, osc: OscConfig | None = None, rate: ControlRate | None = None
+    ) -> None:
         self.physics = physics
+        self.rate = rate or ControlRate()
+        """How often the law runs."""
         self.kin = ArenaKinematics(physics.model, physics.cfg)
         """Pinocchio model of the four arms (shared with the planner, which runs between ticks)."""
         self.osc = OperationalSpaceController(self.kin, osc)

@@ -118,7 +118,8 @@ class Match:
         if self.referee.phase is Phase.DEAD_BALL and now >= self.next_serve - 1e-9:
             self._toss(now, out)
         try:
-            result = self.physics.step(self.cfg.substeps, control=self.driver.compute_torques)
+            result = self.physics.step(self.cfg.substeps, control=self.driver.compute_torques,
+                                       period=self.driver.rate.period)  # fmt: skip
         except Exception as exc:  # A controller failure voids the rally like a blow-up.
             log.exception("control step failed")
             result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")

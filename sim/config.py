@@ -145,9 +145,6 @@ class ArenaConfig:
     """A ball faster than this is taken as a physics blow-up [m/s]."""
     timestep: float = 0.001
     """Physics timestep [s] (1 ms or less for fast balls)."""
-    control_period: int = 4
-    """Physics steps per computation of the arms' control law; its torques are held in between
-    (the law runs at ``1 / (control_period x timestep)``, on steps whose index is a multiple)."""
     gravity: float = 9.81
     """Magnitude of gravity when switched on [m/s^2]."""
 
@@ -173,7 +170,6 @@ class ArenaConfig:
         check_range("rolling_friction", self.rolling_friction, 0.0, 1.0)
         check_positive("max_ball_speed", self.max_ball_speed)
         check_range("timestep", self.timestep, 1e-5, 0.002)
-        check_count("control_period", self.control_period, 1, 20)
         check_range("gravity", self.gravity, 0.0, 100.0)
         check_positive("ground_solref[0]", self.ground_solref[0])
         check_positive("ground_solref[1]", self.ground_solref[1])

@@ -128,7 +128,6 @@ class Physics:
         self._ball_pos = d.qpos[a : a + 3]
         self._ball_lin_vel, self._ball_ang_vel = d.qvel[v : v + 3], d.qvel[v + 3 : v + 6]
         self._max_speed_sq = (0.999 * self.cfg.max_ball_speed) ** 2
-        self._period = self.cfg.control_period
         self._steps_per_s = 1.0 / self.model.opt.timestep
         self._quiet: dict[int, StepResult] = {}  # The (immutable) result of n eventless substeps.
         self.reset()
@@ -230,18 +229,21 @@ class Physics:
         self.data.ctrl[self.act_idx] = tau
 
     # --- stepping ----------------------------------------------------------------------------
-    def step(self, n: int = 1, control: Callable[[], np.ndarray] | None = None) -> StepResult:
+    def step(
+        self, n: int = 1, control: Callable[[], np.ndarray] | None = None, *, period: int = 1
+    ) -> StepResult:
         """Advance `n` substeps; never raises on a physics blow-up.
 
         Args:
             n: Substeps to take.
-            control: Called on every substep whose index (time / timestep) is a multiple of the
-                arena's `control_period`, after MuJoCo has computed the current state's
+            control: Called on every substep whose index (time / timestep) is a multiple of
+                `period` (every substep by default), after MuJoCo has computed the current state's
                 kinematics and bias forces (``mj_step1``) and before integration (``mj_step2``);
                 returns the arms' joint torques, shape (4, 7) [N m], which are then held until
                 the next such substep. Without it the current controls are held. Controllers
                 that read MjData must be run this way, so that what they see depends only on the
                 state (the held torques are part of it: restore-and-replay stays exact).
+            period: The control's period in substeps (a controller slower than the physics).
         """
         m, d = self.model, self.data
         warnings = self._warnings[_BAD]  # A view: the counters of MuJoCo's bad-state warnings.
@@ -250,7 +252,7 @@ class Physics:
         update = self._tracker.update
         ctrl = self._ctrl_view
         step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
-        period, steps_per_s = self._period, self._steps_per_s
+        steps_per_s = self._steps_per_s
         for k in range(n):
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
             if control is None or (period > 1 and round(t * steps_per_s) % period):

@@ -26,13 +26,12 @@ def test_net_rebounds_a_ball_dropped_from_5_feet_about_20_inches(physics):
     assert restitution == pytest.approx(0.62, abs=0.03)
 
 
-_PADDLE_ON_ARM_RESTITUTION = 0.7698
-"""Restitution measured by a 0.5 m drop onto robot 0's paddle held up by joint PD at the arena's
-control rate (250 Hz), for the default `PaddleConfig.restitution` of 0.8 (the contact model
-alone gives 0.799): the arm gives way a little under the impact. ``spikeball bench bounce``
-prints the same figure. Measured sensitivities (with the PD at 1 kHz, which gave 0.7727): config
-0.79 / 0.81 -> 0.764 / 0.785, paddle stiffness halved -> 0.763, joint PD gains halved / doubled
--> 0.770 / 0.779."""
+_PADDLE_ON_ARM_RESTITUTION = 0.7727
+"""Restitution measured by a 0.5 m drop onto robot 0's paddle held up by joint PD, for the
+default `PaddleConfig.restitution` of 0.8 (the contact model alone gives 0.799): the arm gives
+way a little under the impact. ``spikeball bench bounce`` prints the same figure. Measured
+sensitivities: config 0.79 / 0.81 -> 0.764 / 0.785, paddle stiffness halved -> 0.763, joint PD
+gains halved / doubled -> 0.770 / 0.779."""
 
 
 def test_paddle_held_by_its_arm_rebounds_at_the_measured_restitution(physics):

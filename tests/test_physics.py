@@ -9,11 +9,11 @@ from control.arm import JointPD, NonFiniteControl
 from sim import Physics
 
 
-def _run(physics: Physics, pd: JointPD, steps: int):
+def _run(physics: Physics, pd: JointPD, steps: int, period: int = 1):
     """Step under joint PD; return the stacked (qpos, qvel) trajectory and all events."""
     states, events = [], []
     for _ in range(steps):
-        result = physics.step(1, control=pd.compute)
+        result = physics.step(1, control=pd.compute, period=period)
         events.extend(result.events)
         states.append(np.concatenate([physics.data.qpos, physics.data.qvel]))
     return np.array(states), events
@@ -33,9 +33,8 @@ def test_restore_then_same_controls_reproduce_the_trajectory_bit_for_bit(physics
     assert first_events == second_events
 
 
-def test_control_is_computed_every_control_period_and_held_in_between(physics):
-    period = physics.cfg.control_period
-    assert period > 1
+def test_control_is_computed_every_period_and_held_in_between(physics):
+    period = 4
     pd = JointPD(physics)
     pd.target[:, 0] += 0.4
     calls: list[float] = []
@@ -46,7 +45,7 @@ def test_control_is_computed_every_control_period_and_held_in_between(physics):
 
     ctrl = []
     for _ in range(3 * period):
-        physics.step(1, control=control)
+        physics.step(1, control=control, period=period)
         ctrl.append(physics.data.ctrl.copy())
     dt = physics.model.opt.timestep
     assert calls == pytest.approx([k * period * dt for k in range(3)])
@@ -54,12 +53,12 @@ def test_control_is_computed_every_control_period_and_held_in_between(physics):
         assert np.array_equal(ctrl[k], ctrl[k - k % period])
     assert not np.array_equal(ctrl[0], ctrl[period])
     # A snapshot between two control steps holds the torques: the replay is exact.
-    physics.step(1, control=control)
+    physics.step(1, control=control, period=period)
     snap = physics.snapshot()
-    first, _ = _run(physics, pd, 3 * period)
+    first, _ = _run(physics, pd, 3 * period, period)
     physics.data.ctrl[:] = 0.0  # The held torques come back with the restore.
     physics.restore(snap)
-    second, _ = _run(physics, pd, 3 * period)
+    second, _ = _run(physics, pd, 3 * period, period)
     assert np.array_equal(first, second)
 
 
@@ -110,8 +109,7 @@ def test_blown_up_state_is_reported_not_raised(physics):
 )  # fmt: skip
 def test_joint_pd_raises_instead_of_limit_torques_when_not_finite(physics, where, value, name):
     pd = JointPD(physics)
-    period = physics.cfg.control_period
-    physics.step(period, control=pd.compute)  # The next step computes the control again.
+    physics.step(1, control=pd.compute)
     previous, ctrl = pd.compute(), physics.data.ctrl.copy()  # `previous` is the reused buffer.
     if where == "target":
         pd.target[1, 3] = value

@@ -125,6 +125,7 @@ def run_bench_control(cmd: BenchControl) -> int:
     """Plan, check and fly `cmd.strikes` random strikes; print the figures and one JSON line."""
     from control import ArenaKinematics
     from control.arm import ArmPlanner, OperationalSpaceController, PaddleTracker, PlanFailure
+    from control.driver import ControlRate
     from sim import Physics, paddle_site_name
     from sim.constants import NUM_ROBOTS, check_robot
 
@@ -135,6 +136,7 @@ def run_bench_control(cmd: BenchControl) -> int:
     osc = OperationalSpaceController(kin)
     planner = ArmPlanner(kin)
     tracker = PaddleTracker(kin)
+    rate = ControlRate()
     dt = m.opt.timestep
     site = m.site(paddle_site_name(cmd.robot)).id
     r = cmd.robot
@@ -186,7 +188,8 @@ def run_bench_control(cmd: BenchControl) -> int:
             both_costs.append(t2 - t0)
             return tau
 
-        physics.step(int(round(strike.t_hit / dt)), control=control)
+        steps = int(round(strike.t_hit / dt))
+        physics.step(steps, control=control, period=rate.period)  # The match's control rate.
         mujoco.mj_forward(m, d)
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, vel6, 0)
         rot = d.site_xmat[site].reshape(3, 3)
@@ -222,7 +225,7 @@ def run_bench_control(cmd: BenchControl) -> int:
     plan_ms = np.array(plan_times) * 1e3
     print(
         f"strikes: {cmd.strikes} (seed {cmd.seed}, robot {r}), control "
-        f"{1.0 / (dt * physics.cfg.control_period):g} Hz on a {dt * 1e3:g} ms physics step"
+        f"{1.0 / (dt * rate.period):g} Hz on a {dt * 1e3:g} ms physics step"
     )
     print(
         f"planner: {n_feasible} feasible ({share_feasible:.1%}); planning time median "

@@ -9,7 +9,8 @@ via `compute_pass_target`, alternating) and the arm's motion (`control.ArmPlanne
 rejects a strike, later strike times (a longer `ArmTiming` latency), other flight times, then
 strike times spread over the in-zone window (`WINDOW_POINTS`, as the strategy offers passes) are
 offered until one is accepted.
-All four arms then run under `PaddleTracker` + `OperationalSpaceController`, one physics step at
+All four arms then run under `PaddleTracker` + `OperationalSpaceController` at the match's control
+rate (`control.driver.ControlRate`), one physics step at
 a time (`Physics.step(1, control=...)`). Outcome: struck (the striker's paddle touched the ball),
 and on target (spike: the next contact is the net surface; pass: the ball enters the partner's
 hitting zone or passes within `pass_tolerance` of the pass target before touching anything).
@@ -36,6 +37,7 @@ from control.ball import (
     identify_impact_model,
 )
 from control.ball.intercept import compute_path_windows
+from control.driver import ControlRate
 from server.bench.cases import compute_case_target, compute_incoming
 from sim import ArenaConfig, ContactKind, Physics
 from sim.arena import NET_SURFACE, paddle_geom_name
@@ -184,6 +186,7 @@ def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, tar
     plans = [plan, *holds]
     targets = osc.build_targets()
     d = physics.data
+    rate = ControlRate()
 
     def control():
         tracker.update_targets(plans, d.time, targets)
@@ -195,7 +198,7 @@ def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, tar
         if appear is not None and d.time >= appear[0] - 0.5 * dt:
             physics.set_ball(appear[1], appear[2])
             appear = None
-        result = physics.step(1, control=control)
+        result = physics.step(1, control=control, period=rate.period)  # The match's rate.
         if appear is not None:
             continue  # The parked ball touches nothing that counts.
         if result.diverged:
