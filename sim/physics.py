@@ -239,10 +239,10 @@ class Physics:
             control: Called on every substep whose index (time / timestep) is a multiple of
                 `period` (every substep by default), after MuJoCo has computed the current state's
                 kinematics and bias forces (``mj_step1``) and before integration (``mj_step2``);
-                returns the arms' joint torques, shape (4, 7) [N m], which are then held until
-                the next such substep. Without it the current controls are held. Controllers
-                that read MjData must be run this way, so that what they see depends only on the
-                state (the held torques are part of it: restore-and-replay stays exact).
+                returns the arms' joint torques, shape (4, 7) [N m], held until the next such
+                substep (without `control` the current ones are held). Controllers that read
+                MjData must be run this way, so that what they see depends only on the state
+                (the held torques are part of it: restore-and-replay stays exact).
             period: The control's period in substeps (a controller slower than the physics).
         """
         m, d = self.model, self.data

@@ -118,11 +118,7 @@ class ArmPlanner:
 
     # --- strikes -----------------------------------------------------------------------------
     def plan_strike(self, robot: int, q0, dq0, **strike) -> JointPlan | PlanFailure:
-        """`plan_strike_steps` run to the end: the plan, or why there is none.
-
-        Raises:
-            ValueError: unknown robot or non-finite input (before anything else happens).
-        """
+        """`plan_strike_steps` run to the end (raises its ``ValueError``): the plan, or why not."""
         return run_to_end(self.plan_strike_steps(robot, q0, dq0, **strike))
 
     def plan_strike_steps(
