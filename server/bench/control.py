@@ -2,9 +2,10 @@
 
 Strike states are drawn with a fixed seed from the hitting zone of one robot. Each is planned
 from the ready pose by `control.ArmPlanner.plan_strike` (inverse kinematics, joint-space
-profile, limit and inverse-dynamics checks) and, when feasible, flown in MuJoCo: every 1 ms step
-`control.PaddleTracker` turns the four arms' joint plans into paddle targets (the other three
-arms hold their ready pose) and the operational-space controller computes all four arms. At
+profile, limit and inverse-dynamics checks) and, when feasible, flown in MuJoCo: at the match's
+control rate (`control.driver.ControlRate`, every 4th 1 ms step) `control.PaddleTracker` turns
+the four arms' joint plans into paddle targets (the other three arms hold their ready pose) and
+the operational-space controller computes all four arms. At
 ``t_hit`` the paddle face (MuJoCo's site; the back face when the plan strikes with it) is
 compared with the strike state.
 """
