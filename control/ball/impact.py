@@ -50,21 +50,23 @@ class ImpactModel:
     def compute_exit_velocity(
         self, v_rel: np.ndarray, n: np.ndarray, angvel=None, g_vec=None
     ) -> np.ndarray:
-        """Ball velocity after the impact, relative to the face, shape (3,) [m/s].
+        """Ball velocity after the impact, relative to the face, shape (3,) [m/s] (one row per
+        row of `v_rel`).
 
         Args:
-            v_rel: Ball velocity relative to the face before the impact [m/s].
+            v_rel: Ball velocity relative to the face before the impact, shape (3,) or (K, 3)
+                [m/s].
             n: Unit face normal, pointing toward the ball.
             angvel: Ball spin [rad/s] (``None`` for none).
             g_vec: Gravity acting during the contact [m/s^2] (``None`` for none); the ballistic
                 flight resumes at the exit, so this is the contact's share of it.
         """
-        v_n = float(v_rel @ n)
-        v_t = v_rel - v_n * n
+        v_n = v_rel @ n  # A number, or one per row.
+        v_t = v_rel - np.multiply.outer(v_n, n)
         slip = v_t
         if angvel is not None:
             slip = v_t - self.ball_radius * np.cross(angvel, n)
-        v = -self.restitution * v_n * n + v_t - (1.0 - self.tangential) * slip
+        v = np.multiply.outer(-self.restitution * v_n, n) + v_t - (1.0 - self.tangential) * slip
         if g_vec is not None:
             g_n = float(np.asarray(g_vec) @ n) * n
             v = v + self.duration * (

@@ -43,15 +43,12 @@ class Rebounds:
 def compute_rebounds(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> Rebounds:
     """The rebounds of landings at `land_pos` with `land_vel`, each shape (K, 3) [m], [m/s]."""
     pos, vel = np.asarray(land_pos, dtype=float), np.asarray(land_vel, dtype=float)
-    # `ImpactModel.compute_exit_velocity` with n = up, row by row (no spin, no gravity).
-    v_n = vel @ _UP
-    v_t = vel - v_n[:, None] * _UP
-    out = (-net.restitution * v_n)[:, None] * _UP + v_t - (1.0 - net.tangential) * v_t
+    out = net.compute_exit_velocity(vel, _UP)
     t = REBOUND_TIMES
-    pts = pos[:, None, :] + out[:, None, :] * t + 0.5 * flight.g_vec * t**2
+    pts: np.ndarray = pos[:, None, :] + out[:, None, :] * t + 0.5 * flight.g_vec * t**2
     above = pts[:, :, 2] > flight.net_height + flight.ball_radius
     above[:, 0] = True  # The landing point itself.
-    never = above.all(axis=1)
+    never = np.asarray(above.all(axis=1))
     kept = np.where(never, above.shape[1], np.argmin(above, axis=1))
     rim = flight.net_radius + 2 * flight.ball_radius
     falls_back = np.array([
