@@ -1,17 +1,28 @@
 """The arm driver: the four arms' current joint plans turned into joint torques at the control rate.
 
-At the control rate (`ControlRate`: every 4th physics step, 250 Hz; between ``mj_step1`` and
-``mj_step2``, see `sim.Physics.step`; the torques are held in between)::
+At the control rate (`ControlRate`: every 10th physics step, 100 Hz; between ``mj_step1`` and
+``mj_step2``, see `sim.Physics.step`)::
 
     plans --PaddleTracker--> paddle targets (pose, velocity, acceleration, posture)
-          --OperationalSpaceController--> joint torques (4, 7)
+          --OperationalSpaceController--> joint torques tau (4, 7)
+
+and, between two computations, joint feedback at every physics step inside MuJoCo
+(`sim.servos.JointServos`): each joint's servo references start at the plan's reference
+``(q_d, dq_d)`` and ramp at its speed and acceleration (the position at the mean speed over the
+period), so that the joint torque is ::
+
+    tau + kp ((q_d(t) - q(t)) - (q_d(t_k) - q(t_k))) + kv ((dq_d(t) - dq(t)) - (dq_d(t_k) - dq(t_k)))
+
+with ``q_d(t)`` the ramped references: the law's torque at ``t_k``, corrected for how the arm
+strays from the plan since. The motor gets ``tau`` minus the servos' torque at ``t_k``.
 
 The driver owns the Pinocchio kinematics of the four arms, the tracker and the controller; the
 strategy only decides which plans the arms follow (it plans with the driver's kinematics model).
 
 If the controller fails (for instance `NonFiniteControl`: a NaN or infinity anywhere in its
-inputs), no torque of it is sent: every arm is held by damped gravity compensation for that
-control step and the failure is kept in `fault` for the match to void the rally.
+inputs), no torque of it is sent: every arm is held by damped gravity compensation (the servos
+holding the joints where they are) until the next control step, and the failure is kept in
+`fault` for the match to void the rally.
 """
 
 from __future__ import annotations
@@ -26,7 +37,7 @@ from control.arm.osc import OperationalSpaceController
 from control.arm.osc_config import OscConfig
 from control.arm.tracker import PaddleTracker
 from control.kinematics import ArenaKinematics
-from sim import Physics
+from sim import NUM_ROBOTS, Physics
 from sim.config import check_count
 
 _HOLD_DAMPING = 5.0
@@ -37,12 +48,14 @@ _HOLD_DAMPING = 5.0
 class ControlRate:
     """How often the control law runs."""
 
-    period: int = 4
-    """Physics steps between two computations of the law, whose torques are held in between
-    (4: 250 Hz on the 1 ms step)."""
+    period: int = 10
+    """Physics steps between two computations of the law (10: 100 Hz on the 1 ms step)."""
+    servo: bool = True
+    """Joint servos inside MuJoCo hold the arms to their plans between two computations of the
+    law (else its torques are held as they are)."""
 
     def __post_init__(self) -> None:
-        check_count("period", self.period, 1, 20)
+        check_count("period", self.period, 1, 50)
 
 
 class ArmDriver:
@@ -65,6 +78,9 @@ class ArmDriver:
         self.fault: str | None = None
         """The first controller failure since `take_fault` was last called."""
         self._limits = np.asarray(physics.cfg.torque_limits, dtype=float)
+        self._servo_refs = np.zeros((4, NUM_ROBOTS, 7))
+        self._hold_seconds = self.rate.period * physics.model.opt.timestep
+        physics.servos.engage(self.rate.servo)
 
     def compute_torques(self) -> np.ndarray:
         """Joint torques for the current state and plans, shape (4, 7) [N m] (reused buffer).
@@ -74,7 +90,15 @@ class ArmDriver:
         physics = self.physics
         try:
             self.tracker.update_targets(self.plans, physics.data.time, self.targets)
-            return self.osc.update_from_physics(physics, self.targets)
+            tau = self.osc.update_from_physics(physics, self.targets)
+            if self.rate.servo:  # Feedback on the plans between two computations of the law.
+                ref, refs = self.tracker.reference, self._servo_refs
+                refs[:2], refs[3] = ref[:2], ref[2]
+                np.multiply(ref[2], 0.5 * self._hold_seconds, out=refs[2])
+                refs[2] += ref[1]
+                np.subtract(tau, physics.servos.compute_torques(refs, self.osc.state), out=tau)
+                physics.servos.set_references(refs)
+            return tau
         except Exception as exc:  # The match voids the rally; the arms are held meanwhile.
             if self.fault is None:
                 self.fault = f"{type(exc).__name__}: {exc}"
@@ -86,7 +110,15 @@ class ArmDriver:
         d, dof = self.physics.data, self.physics.dof_idx
         tau = d.qfrc_bias[dof] - _HOLD_DAMPING * d.qvel[dof]
         tau[~np.isfinite(tau)] = 0.0
-        return np.clip(tau, -self._limits, self._limits)
+        tau = np.clip(tau, -self._limits, self._limits)
+        if self.rate.servo:  # Hold the joints where they are, from the torque above on.
+            refs, physics = self._servo_refs, self.physics
+            refs[...] = 0.0
+            refs[0] = np.nan_to_num(d.qpos[physics.qpos_idx])
+            state = np.stack([refs[0], np.nan_to_num(d.qvel[dof])])
+            tau -= physics.servos.compute_torques(refs, state)
+            physics.servos.set_references(refs)
+        return tau
 
     def take_fault(self) -> str | None:
         """The controller failure since the last call (then forgotten), or ``None``."""

@@ -16,6 +16,12 @@ BALL = "ball"
 GROUND = "ground"
 NET_SURFACE = "net/surface"
 READY_KEY = "ready"
+SERVO_Q = "/servo_q"
+"""Name suffix of a joint's position servo (its activation is the reference position)."""
+SERVO_DQ = "/servo_dq"
+"""Name suffix of a joint's velocity servo (its activation is the reference speed)."""
+SERVO_GROUP = 1
+"""Actuator group of the servos (disabled in the model; `sim.Physics.engage_servos` turns them on)."""
 
 # Paddle frame in link7: z (the face normal) along link7's (cos -45deg, sin -45deg, 0), the
 # direction the Panda hand faces, and x along link7's z (the flange axis, from handle to tip).
@@ -139,14 +145,38 @@ def _add_arm(spec: mujoco.MjSpec, cfg: ArenaConfig, robot: int) -> None:
         rgba=[0.85, 0.2, 0.2, 1] if robot in (0, 3) else [0.2, 0.35, 0.9, 1],
     )
     paddle.add_site(name=paddle_site_name(robot), pos=[0, 0, paddle_cfg.thickness / 2])
-    for joint_name, limit in zip(ARM_JOINTS, cfg.torque_limits):
+    for joint_name in ARM_JOINTS:  # Torques; the joints clamp their sum (`sim.panda`).
         spec.add_actuator(
             name=f"{prefix}{joint_name}",
             target=f"{prefix}{joint_name}",
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            ctrlrange=[-limit, limit],
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE,  # The joint clamps the sum.
         )
+
+
+def _add_servos(spec: mujoco.MjSpec, cfg: ArenaConfig) -> None:
+    """Every arm joint's position servo, then every velocity servo (each a contiguous block of
+    actuators and of activations, robot by robot): force ``gain (act - bias state)``, the
+    activation integrating its control (a reference that ramps at the rate in ``ctrl``)."""
+    servos = ((SERVO_Q, cfg.servo_stiffness, 1), (SERVO_DQ, cfg.servo_damping, 2))
+    for suffix, gains, state in servos:
+        for robot in range(NUM_ROBOTS):
+            for joint_name, gain in zip(ARM_JOINTS, gains):
+                bias = [0.0] * 10
+                bias[state] = -gain
+                spec.add_actuator(
+                    name=f"{robot_prefix(robot)}{joint_name}{suffix}",
+                    target=f"{robot_prefix(robot)}{joint_name}",
+                    trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                    group=SERVO_GROUP,
+                    dyntype=mujoco.mjtDyn.mjDYN_INTEGRATOR,
+                    gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+                    gainprm=[gain] + [0.0] * 9,
+                    biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+                    biasprm=bias,
+                    ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE,
+                    actlimited=mujoco.mjtLimited.mjLIMITED_FALSE,
+                )
 
 
 def build_arena_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
@@ -158,6 +188,7 @@ def build_arena_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0.0, 0.0, -cfg.gravity]
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    spec.option.disableactuator = 1 << SERVO_GROUP  # Off until a driver engages the servos.
     spec.compiler.fusestatic = False
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
@@ -177,6 +208,7 @@ def build_arena_spec(cfg: ArenaConfig | None = None) -> mujoco.MjSpec:
     _add_net(spec, cfg)
     for robot in range(NUM_ROBOTS):
         _add_arm(spec, cfg, robot)
+    _add_servos(spec, cfg)
     for geom in spec.geoms:
         _set_bits(geom, _OTHER_BITS)
     ball = spec.worldbody.add_body(name=BALL, pos=[0, 0, 1.0])

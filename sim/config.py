@@ -127,6 +127,11 @@ class ArenaConfig:
     """Rotor inertia added to every arm joint [kg m^2]."""
     torque_limits: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
     """Panda torque limits, joints 1-7 [N m]."""
+    servo_stiffness: tuple[float, ...] = (700.0, 1700.0, 1100.0, 900.0, 85.0, 95.0, 60.0)
+    """Joint servo stiffness between two computations of the arm control law, joints 1-7
+    [N m/rad] (about the diagonal of the operational-space law's at the ready pose)."""
+    servo_damping: tuple[float, ...] = (45.0, 120.0, 75.0, 60.0, 7.0, 8.0, 5.0)
+    """Joint servo damping, joints 1-7 [N m s/rad]."""
     net: NetConfig = field(default_factory=NetConfig)
     """The Spikeball set."""
     ball: BallConfig = field(default_factory=BallConfig)

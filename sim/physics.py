@@ -13,6 +13,7 @@ from sim.arena import BALL, READY_KEY, build_mj_model
 from sim.config import ArenaConfig
 from sim.constants import ARM_JOINTS, NUM_ROBOTS, check_robot, robot_prefix
 from sim.contacts import ContactEvent, ContactTracker
+from sim.servos import JointServos, block_view
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 _BAD_WARNINGS = (
@@ -27,14 +28,6 @@ assert _BAD.stop - _BAD.start == len(_BAD_WARNINGS), "the bad-state warnings are
 def _is_all_finite(values: np.ndarray) -> bool:
     """Whether every entry of the 1-D `values` is finite (one dot product, else entry by entry)."""
     return math.isfinite(values.dot(values)) or bool(np.isfinite(values).all())
-
-
-def _block_view(array: np.ndarray, idx: np.ndarray) -> np.ndarray | None:
-    """``array[idx]`` as a view when the (rows, cols) indices `idx` are one contiguous run."""
-    start = int(idx.flat[0])
-    if not np.array_equal(idx.reshape(-1), np.arange(start, start + idx.size)):
-        return None
-    return array[start : start + idx.size].reshape(idx.shape)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -110,6 +103,8 @@ class Physics:
                 for r in range(NUM_ROBOTS)
             ]
         )
+        self.servos = JointServos(m, self.data, self.cfg)
+        """The arms' joint servos (off unless a driver engages them)."""
         ball = m.joint(BALL)
         self._ball_qpos = int(ball.qposadr[0])
         self._ball_dof = int(ball.dofadr[0])
@@ -119,9 +114,9 @@ class Physics:
         self._pose_data = mujoco.MjData(m)  # Scratch for `body_poses`; never stepped.
         # Views of MjData's arrays (never reallocated); None if an arm's entries are scattered.
         d = self.data
-        self._ctrl_view = _block_view(d.ctrl, self.act_idx)
-        self._q_view = _block_view(d.qpos, self.qpos_idx)
-        self._dq_view = _block_view(d.qvel, self.dof_idx)
+        self._ctrl_view = block_view(d.ctrl, self.act_idx)
+        self._q_view = block_view(d.qpos, self.qpos_idx)
+        self._dq_view = block_view(d.qvel, self.dof_idx)
         self._warnings = d.warning.number
         self._qpos, self._qvel = d.qpos, d.qvel
         a, v = self._ball_qpos, self._ball_dof
@@ -225,7 +220,7 @@ class Physics:
         mujoco.mj_forward(self.model, self.data)
 
     def set_torques(self, tau: np.ndarray) -> None:
-        """Joint torques of all arms, shape (4, 7) [N m]; clipped to the actuator limits by MuJoCo."""
+        """Joint torques of all arms, shape (4, 7) [N m]; MuJoCo clamps each joint to its limit."""
         self.data.ctrl[self.act_idx] = tau
 
     # --- stepping ----------------------------------------------------------------------------

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sim import NUM_ROBOTS, ROBOT_TEAM, ArenaConfig, Team, paddle_site_name
-from sim.arena import BALL, NET_SURFACE, rim_geom_name
+from sim.arena import BALL, NET_SURFACE, SERVO_DQ, SERVO_GROUP, SERVO_Q, rim_geom_name
 from sim.constants import ARM_JOINTS, robot_prefix, team_robots
 
 EXPECTED_BASES = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
@@ -74,14 +74,20 @@ def test_ball_is_official_size_and_free(mj_model):
     assert mj_model.body(BALL).mass[0] == pytest.approx(ArenaConfig().ball.mass)
 
 
-def test_each_arm_has_seven_torque_actuators_with_panda_limits(mj_model):
+def test_each_arm_joint_has_a_motor_and_two_servos_whose_sum_is_clamped_to_panda_limits(mj_model):
     limits = [87, 87, 87, 87, 12, 12, 12]
     for robot in range(NUM_ROBOTS):
         for joint, limit in zip(ARM_JOINTS, limits):
-            act = mj_model.actuator(f"{robot_prefix(robot)}{joint}")
-            np.testing.assert_allclose(act.ctrlrange, [-limit, limit])
-            assert mj_model.joint(act.trnid[0]).name == f"{robot_prefix(robot)}{joint}"
-    assert mj_model.nu == 28
+            name = f"{robot_prefix(robot)}{joint}"
+            for suffix in ("", SERVO_Q, SERVO_DQ):
+                act = mj_model.actuator(name + suffix)
+                assert mj_model.joint(act.trnid[0]).name == name
+            joint_id = mj_model.joint(name).id
+            np.testing.assert_allclose(mj_model.jnt_actfrcrange[joint_id], [-limit, limit])
+            assert mj_model.jnt_actfrclimited[joint_id]
+            assert mj_model.actuator(name + SERVO_Q).group == SERVO_GROUP
+    assert mj_model.nu == 28 * 3
+    assert mj_model.opt.disableactuator == 1 << SERVO_GROUP  # The servos are off by default.
 
 
 def test_paddle_normal_points_at_the_net_in_the_ready_pose(mj_model):

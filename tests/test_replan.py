@@ -7,12 +7,12 @@ import pytest
 from server.match import Match, MatchConfig
 from sim.events import AttemptEvent, AttemptResultEvent, ParamChangeEvent
 
-TOGGLE = 8.702
-"""A moment of seed 1's game when robot 0 is about to strike, 0.30 s before its planned contact
-(found by trying, every 10 ms, the last 0.45 s before each planned strike of the first 40 s: 6 of
-1481 such moments pass this test; most balls flown straight after gravity goes off are out of
+TOGGLE = 1.323
+"""A moment of seed 1's game when robot 3 is about to strike, 0.36 s before its planned contact
+(found by trying, every 10 ms, the last 0.45 s before each planned strike of the first 40 s: 2 of
+1315 such moments pass this test; most balls flown straight after gravity goes off are out of
 every robot's reach or never reach the net, and such a ball now ends the point at once)."""
-ROBOT = 0
+ROBOT = 3
 
 
 def _play_until_result(match: Match, robot: int) -> tuple[list, AttemptResultEvent]:

@@ -159,6 +159,12 @@ class OperationalSpaceController:
         return targets
 
     @property
+    def state(self) -> np.ndarray:
+        """The arms' joint positions [rad] and speeds [rad/s] of the last update, (2, 4, 7) (a
+        view, overwritten by the next update)."""
+        return self._state
+
+    @property
     def gravity_on(self) -> bool:
         """Whether the controller compensates gravity."""
         return self._gravity_on

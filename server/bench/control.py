@@ -3,7 +3,7 @@
 Strike states are drawn with a fixed seed from the hitting zone of one robot. Each is planned
 from the ready pose by `control.ArmPlanner.plan_strike` (inverse kinematics, joint-space
 profile, limit and inverse-dynamics checks) and, when feasible, flown in MuJoCo: at the match's
-control rate (`control.driver.ControlRate`, every 4th 1 ms step) `control.PaddleTracker` turns
+control rate (`control.driver.ArmDriver`, its `ControlRate`) `control.PaddleTracker` turns
 the four arms' joint plans into paddle targets (the other three arms hold their ready pose) and
 the operational-space controller computes all four arms. At
 ``t_hit`` the paddle face (MuJoCo's site; the back face when the plan strikes with it) is
@@ -122,22 +122,32 @@ def sample_strikes(cmd: BenchControl, cfg, rng: np.random.Generator) -> list[Str
     return strikes
 
 
+def _timed(fn, costs: list[float]):
+    """`fn`, the wall time of each call appended to `costs` [s]."""
+
+    def timed(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            costs.append(time.perf_counter() - start)
+
+    return timed
+
+
 def run_bench_control(cmd: BenchControl) -> int:
     """Plan, check and fly `cmd.strikes` random strikes; print the figures and one JSON line."""
-    from control import ArenaKinematics
-    from control.arm import ArmPlanner, OperationalSpaceController, PaddleTracker, PlanFailure
-    from control.driver import ControlRate
+    from control.arm import ArmPlanner, PlanFailure
+    from control.driver import ArmDriver
     from sim import Physics, paddle_site_name
     from sim.constants import NUM_ROBOTS, check_robot
 
     check_robot(cmd.robot)
     physics = Physics()
     m, d = physics.model, physics.data
-    kin = ArenaKinematics(m, physics.cfg)
-    osc = OperationalSpaceController(kin)
+    driver = ArmDriver(physics)  # The match's arm driver, at its control rate.
+    kin, osc, tracker, rate = driver.kin, driver.osc, driver.tracker, driver.rate
     planner = ArmPlanner(kin)
-    tracker = PaddleTracker(kin)
-    rate = ControlRate()
     dt = m.opt.timestep
     site = m.site(paddle_site_name(cmd.robot)).id
     r = cmd.robot
@@ -153,9 +163,14 @@ def run_bench_control(cmd: BenchControl) -> int:
     plan_times: list[float] = []
     errors: list[tuple[float, float, float, float]] = []  # position, angle, spin, speed errors
     reasons: dict[str, int] = {}
-    track_costs, osc_costs, both_costs = [], [], []
     vel6 = np.zeros(6)
     n_feasible = 0
+    track_costs: list[float] = []
+    osc_costs: list[float] = []
+    both_costs: list[float] = []
+    setattr(tracker, "update_targets", _timed(tracker.update_targets, track_costs))  # noqa: B010
+    setattr(osc, "update_from_physics", _timed(osc.update_from_physics, osc_costs))  # noqa: B010
+    control = _timed(driver.compute_torques, both_costs)
     for strike in strikes:
         start = time.perf_counter()
         plan = planner.plan_strike(
@@ -175,22 +190,12 @@ def run_bench_control(cmd: BenchControl) -> int:
         n_feasible += 1
         physics.reset()
         physics.set_ball((0.0, 0.0, 1.0))
-        targets = osc.build_targets()
-        plans = [plan, *holds]
-
-        def control(plans=plans, targets=targets):
-            t0 = time.perf_counter()
-            tracker.update_targets(plans, d.time, targets)
-            t1 = time.perf_counter()
-            tau = osc.update_from_physics(physics, targets)
-            t2 = time.perf_counter()
-            track_costs.append(t1 - t0)
-            osc_costs.append(t2 - t1)
-            both_costs.append(t2 - t0)
-            return tau
-
+        driver.targets = osc.build_targets()
+        driver.reset([plan, *holds])
         steps = int(round(strike.t_hit / dt))
         physics.step(steps, control=control, period=rate.period)  # The match's control rate.
+        if driver.take_fault() is not None:
+            reasons["controller failed"] = reasons.get("controller failed", 0) + 1
         mujoco.mj_forward(m, d)
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, vel6, 0)
         rot = d.site_xmat[site].reshape(3, 3)
@@ -270,7 +275,8 @@ def run_bench_control(cmd: BenchControl) -> int:
         "us_per_step_osc": round(stat["osc"][0], 2),
         "us_per_step_4_arms": round(stat["both"][0], 2),
         "us_per_step_4_arms_p95": round(stat["both"][1], 2),
-        "control_rate_hz": round(1.0 / dt),
+        "control_rate_hz": round(1.0 / (dt * rate.period)),
+        "servo": rate.servo,
         "infeasible": reasons,
     }
     print(json.dumps(summary))

@@ -24,8 +24,7 @@ from collections import Counter
 
 import numpy as np
 
-from control import ArenaKinematics
-from control.arm import ArmPlanner, JointPlan, OperationalSpaceController, PaddleTracker
+from control.arm import ArmPlanner, JointPlan
 from control.ball import (
     ArmTiming,
     ContactReplay,
@@ -37,7 +36,7 @@ from control.ball import (
     identify_impact_model,
 )
 from control.ball.intercept import compute_path_windows
-from control.driver import ControlRate
+from control.driver import ArmDriver
 from server.bench.cases import compute_case_target, compute_incoming
 from sim import ArenaConfig, ContactKind, Physics
 from sim.arena import NET_SURFACE, paddle_geom_name
@@ -70,10 +69,10 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
     targets are the same whatever the lead.
     """
     physics = Physics(cfg)
-    kin = ArenaKinematics(physics.model, cfg)
-    osc = OperationalSpaceController(kin)
-    osc.update_gravity(gravity_on)
-    planner, tracker = ArmPlanner(kin), PaddleTracker(kin)
+    driver = ArmDriver(physics)  # The match's arm driver, at its control rate.
+    kin = driver.kin
+    driver.osc.update_gravity(gravity_on)
+    planner = ArmPlanner(kin)
     flight = build_flight_config(cfg, gravity_on=gravity_on)
     replay = ContactReplay(cfg, gravity_on=gravity_on)
     paddle = identify_impact_model(physics.model, paddle_geom_name(0), phase=0.5)
@@ -133,7 +132,7 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
             misses[f"arm rejected every strike offered, last: {arm_why}" if arm_why else why] += 1
             continue
         counts[f"{kind} planned"] += 1
-        outcome = _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike,
+        outcome = _fly(physics, driver, planner, plan, robot, partner, kind, strike,
                        target, zones[partner], pass_tolerance, dt,
                        appear=(t0, pos, vel) if t0 > 0 else None)  # fmt: skip
         if outcome == "on target":
@@ -173,7 +172,7 @@ def _offers(path, zone) -> list[tuple[float, float | None, float]]:
     return offers
 
 
-def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, target, zone,
+def _fly(physics, driver, planner, plan, robot, partner, kind, strike, target, zone,
          pass_tolerance, dt, appear=None) -> str:  # fmt: skip
     """Run the arena until the outcome of the strike is known; returns it in words. `appear`:
     ``(time [s], pos [m], vel [m/s])`` of the ball coming off the net, parked until then."""
@@ -183,14 +182,10 @@ def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, tar
         for r in range(NUM_ROBOTS)
         if r != robot
     ]
-    plans = [plan, *holds]
-    targets = osc.build_targets()
+    driver.targets = driver.osc.build_targets()
+    driver.reset([plan, *holds])
     d = physics.data
-    rate = ControlRate()
-
-    def control():
-        tracker.update_targets(plans, d.time, targets)
-        return osc.update_from_physics(physics, targets)
+    control, period = driver.compute_torques, driver.rate.period
 
     struck = False
     t_stop = strike.t_arrive + 0.4
@@ -198,11 +193,14 @@ def _fly(physics, osc, tracker, planner, plan, robot, partner, kind, strike, tar
         if appear is not None and d.time >= appear[0] - 0.5 * dt:
             physics.set_ball(appear[1], appear[2])
             appear = None
-        result = physics.step(1, control=control, period=rate.period)  # The match's rate.
+        result = physics.step(1, control=control, period=period)  # The match's rate.
         if appear is not None:
             continue  # The parked ball touches nothing that counts.
         if result.diverged:
             return f"diverged: {result.diverged}"
+        fault = driver.take_fault()
+        if fault is not None:
+            return f"controller failed: {fault}"
         for e in result.events:
             if not e.begin:
                 continue
