@@ -250,10 +250,11 @@ def run_bench_control(cmd: BenchControl) -> int:
     for name, label in (
         ("tracker", "PaddleTracker"),
         ("osc", "OSC"),
-        ("both", "tracker + OSC"),
+        ("both", "tracker + OSC + servo references"),
     ):
         print(
-            f"cost per step, all four arms, {label}: median {stat[name][0]:.1f} us, p95 {stat[name][1]:.1f} us"
+            f"cost per computation of the law, all four arms, {label}: median "
+            f"{stat[name][0]:.1f} us, p95 {stat[name][1]:.1f} us"
         )
     summary = {
         "bench": "control",
