@@ -21,7 +21,7 @@ SERVO_Q = "/servo_q"
 SERVO_DQ = "/servo_dq"
 """Name suffix of a joint's velocity servo (its activation is the reference speed)."""
 SERVO_GROUP = 1
-"""Actuator group of the servos (disabled in the model; `sim.Physics.engage_servos` turns them on)."""
+"""Actuator group of the servos (disabled in the model until `sim.servos.JointServos.engage`)."""
 
 # Paddle frame in link7: z (the face normal) along link7's (cos -45deg, sin -45deg, 0), the
 # direction the Panda hand faces, and x along link7's z (the flange axis, from handle to tip).

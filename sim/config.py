@@ -169,6 +169,12 @@ class ArenaConfig:
             raise ValueError(f"`torque_limits` must have 7 values, got {len(self.torque_limits)}")
         for i, t in enumerate(self.torque_limits):
             check_positive(f"torque_limits[{i}]", t)
+        for name in ("servo_stiffness", "servo_damping"):
+            gains = getattr(self, name)
+            if len(gains) != 7:
+                raise ValueError(f"`{name}` must have 7 values, got {len(gains)}")
+            for i, gain in enumerate(gains):
+                check_range(f"{name}[{i}]", gain, 0.0, 1e5)
         check_range("armature", self.armature, 0.0, 10.0)
         check_range("friction", self.friction, 0.0, 5.0)
         check_range("torsional_friction", self.torsional_friction, 0.0, 1.0)

@@ -156,3 +156,16 @@ def test_config_rejects_out_of_range_value_naming_the_field(field, value):
 def test_robot_index_outside_0_to_3_is_rejected(robot):
     with pytest.raises(ValueError, match="0-3"):
         robot_prefix(robot)
+
+
+@pytest.mark.parametrize(
+    ("gains", "message"),
+    [
+        ({"servo_stiffness": (700.0,) * 6}, "`servo_stiffness` must have 7 values"),
+        ({"servo_damping": (5.0,) * 6 + (-1.0,)}, r"`servo_damping\[6\]`"),
+        ({"servo_stiffness": (float("nan"),) * 7}, r"`servo_stiffness\[0\]`"),
+    ],
+)
+def test_servo_gains_must_be_seven_finite_non_negative_values(gains, message):
+    with pytest.raises(ValueError, match=message):
+        ArenaConfig(**gains)
