@@ -145,12 +145,12 @@ def _add_arm(spec: mujoco.MjSpec, cfg: ArenaConfig, robot: int) -> None:
         rgba=[0.85, 0.2, 0.2, 1] if robot in (0, 3) else [0.2, 0.35, 0.9, 1],
     )
     paddle.add_site(name=paddle_site_name(robot), pos=[0, 0, paddle_cfg.thickness / 2])
-    for joint_name in ARM_JOINTS:  # Torques; the joints clamp their sum (`sim.panda`).
+    for joint_name in ARM_JOINTS:  # Torque motors; each joint clamps its sum (`sim.panda`).
         spec.add_actuator(
             name=f"{prefix}{joint_name}",
             target=f"{prefix}{joint_name}",
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE,  # The joint clamps the sum.
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE,
         )
 
 

@@ -71,7 +71,7 @@ def measure_arm_strikes(cfg: ArenaConfig, *, n: int, seed: int, gravity_on: bool
     physics = Physics(cfg)
     driver = ArmDriver(physics)  # The match's arm driver, at its control rate.
     kin = driver.kin
-    driver.osc.update_gravity(gravity_on)
+    driver.osc.update_gravity(gravity_on)  # The planner's dynamics too, before the first step.
     planner = ArmPlanner(kin)
     flight = build_flight_config(cfg, gravity_on=gravity_on)
     replay = ContactReplay(cfg, gravity_on=gravity_on)
