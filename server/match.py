@@ -106,9 +106,97 @@ class Match:
         """
         out: list[Event] = []
         steps = self.strategy.steps
+        if not self._start_tick(out):
+            return out
+        try:
+            result = self.physics.step(self.cfg.substeps, control=self.driver.compute_torques,
+                                       period=self.driver.rate.period)  # fmt: skip
+        except Exception as exc:  # A controller failure voids the rally like a blow-up.
+            log.exception("control step failed")
+            result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")
+        self.tick_count += 1
+        self._finish_tick(result, steps, out)
+        return out
+
+    def advance(self, ticks: int) -> list[Event]:
+        """Play `ticks` ticks (fewer if the match finishes); their events, the same as from
+        `ticks` calls of `tick`.
+
+        Ticks in which nothing but physics can happen are stepped together, in one call of
+        `Physics.step` that stops at the first contact event: no command, keyframe, toss,
+        planning step or referee deadline falls in them, gravity is on (else every tick checks
+        for a dead ball) and there is no publish hook. The tick that ends such a stretch with an
+        event, a blow-up or a control step goes on as `tick` would go on after its physics.
+        """
+        out: list[Event] = []
+        done = 0
+        while done < ticks and not self.finished:
+            quiet = min(self._count_quiet_ticks(), ticks - done)
+            if quiet < 2:
+                out.extend(self.tick())
+                done += 1
+                continue
+            steps = self.strategy.steps
+            try:
+                result = self.physics.step(quiet, control=self.driver.compute_torques,
+                                           period=self.driver.rate.period, until_event=True)  # fmt: skip
+            except Exception as exc:  # As in `tick` (the stretch's length is then unknown).
+                log.exception("control step failed")
+                result = StepResult(events=(), substeps=1, diverged=f"control failed: {exc}")
+            self.tick_count += result.substeps
+            done += result.substeps
+            if result.events or result.diverged is not None or self.driver.fault is not None:
+                tick_out: list[Event] = []
+                self._finish_tick(result, steps, tick_out)
+                out.extend(tick_out)
+        return out
+
+    def count_ticks_before(self, end: float, *, at_most: int) -> int:
+        """At least 1 and at most `at_most` ticks that all start before sim time `end` [s] (one
+        if the next starts there or later: the caller checks the time)."""
+        h = self.physics.model.opt.timestep * self.cfg.substeps
+        ticks = (end - self.physics.time) / h - 0.5
+        return max(1, min(at_most, math.floor(ticks) if ticks < at_most else at_most))
+
+    def _count_quiet_ticks(self) -> int:
+        """How many of the next ticks can only step the physics (0 or 1: the next one cannot)."""
+        if (
+            self._publish is not None
+            or self.cfg.substeps != 1
+            or not self.params.gravity
+            or self.strategy.busy
+            or self.finished
+        ):
+            return 0
+        physics, ref = self.physics, self.referee
+        h = physics.model.opt.timestep
+        now = physics.time
+        # Deadlines of what a tick checks at its start (times the tick starts at) ...
+        starts = [self.history.next_due]
+        if ref.phase is Phase.DEAD_BALL:
+            starts.append(self.next_serve - 1e-9)
+        # ... and after its physics (times the tick ends at: one step later).
+        ends = []
+        if ref.phase is Phase.RALLY:
+            if ref.net_since is not None:
+                ends.append(ref.net_since + ref.cfg.roll_time)
+            ends.append(ref.possession_start + ref.cfg.possession_timeout)
+        elif ref.phase in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT):
+            ends.append(ref.possession_start + ref.cfg.possession_timeout)
+        horizon = min([*starts, *(t - h for t in ends)], default=math.inf)
+        # A margin of a microsecond against the rounding of the time MuJoCo accumulates.
+        count = math.floor((horizon - now - 1e-6) / h) if math.isfinite(horizon) else 10**9
+        # The stretch ends with the next control step, whose failure the tick after it reports.
+        period = self.driver.rate.period
+        index = round(now / h)
+        count = min(count, (-index) % period + 1, self.timeline.quiet_ticks(self.tick_count))
+        return max(count, 0)
+
+    def _start_tick(self, out: list[Event]) -> bool:
+        """What a tick does before its physics: commands, a keyframe, a toss (False: finished)."""
         self._drain_commands(out)
         if self.finished:
-            return out
+            return False
         now = self.physics.time
         if self.history.due(now) and not self.strategy.busy:
             snap = self.snapshot()
@@ -117,13 +205,13 @@ class Match:
             )
         if self.referee.phase is Phase.DEAD_BALL and now >= self.next_serve - 1e-9:
             self._toss(now, out)
-        try:
-            result = self.physics.step(self.cfg.substeps, control=self.driver.compute_torques,
-                                       period=self.driver.rate.period)  # fmt: skip
-        except Exception as exc:  # A controller failure voids the rally like a blow-up.
-            log.exception("control step failed")
-            result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")
-        self.tick_count += 1
+        return True
+
+    def _finish_tick(self, result: StepResult, steps: int, out: list[Event]) -> None:
+        """What a tick does after its physics: referee, attempts, decisions, publishing.
+
+        `steps`: the strategy's planning steps when the tick began (one more at most per tick).
+        """
         now = self.physics.time
         fault = self.driver.take_fault()
         if result.diverged is None and fault is not None:
@@ -155,7 +243,6 @@ class Match:
                 self._publish(self.frame(), out)
             except Exception:  # Publishing never raises into the loop.
                 log.exception("publish hook failed")
-        return out
 
     def frame(self) -> StateFrame:
         """A frozen picture of the match now (what is published and drawn)."""
@@ -298,7 +385,7 @@ class Match:
         publish, self._publish = self._publish, None
         try:
             while self.physics.time < time - 1e-9 and not self.finished:
-                self.tick()
+                self.advance(self.count_ticks_before(time - 1e-9, at_most=10**6))
         finally:
             self._publish = publish
             self.timeline.end_replay(self.tick_count)

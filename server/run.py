@@ -141,12 +141,15 @@ def _scores(match: Match) -> list[tuple[int, int]]:
     return [*match.scores, *(() if match.finished else (match.referee.score,))]
 
 
+_PIECE = 50  # Ticks per `Match.advance` call (the pacing follows each call).
+
+
 def _play(cmd: Run, match: Match, on_event: Callable[[Event], None]) -> float:
     """Play `match` to its end (or `cmd.max_sim_time`); the wall time it took [s]."""
     pacer = Pacer()
     start = time.perf_counter()
     while not match.finished and match.time < cmd.max_sim_time:
-        for event in match.tick():
+        for event in match.advance(match.count_ticks_before(cmd.max_sim_time, at_most=_PIECE)):
             on_event(event)
         pacer.update(match.time, match.params.realtime_factor)
     return time.perf_counter() - start

@@ -27,6 +27,9 @@ class Command:
     """New value (validated)."""
 
 
+_NEVER = 2**62  # More ticks than any match plays.
+
+
 class Timeline:
     """Pending and applied commands; `take` yields what a tick applies."""
 
@@ -46,6 +49,12 @@ class Timeline:
     def submit(self, name: str, value: Any) -> None:
         """Queue a (validated) change for the next tick."""
         self.pending.append((name, value))
+
+    def quiet_ticks(self, tick: int) -> int:
+        """How many ticks from `tick` on apply no command (0: `tick` applies one)."""
+        if self._in_replay:
+            return self._replay[0].tick - tick if self._replay else _NEVER
+        return 0 if self.pending else _NEVER
 
     def take(self, tick: int) -> list[tuple[str, Any]]:
         """The changes to apply at the start of `tick`; they are recorded as applied there.

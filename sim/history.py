@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import bisect
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any
@@ -57,7 +58,12 @@ class History:
 
     def due(self, time: float) -> bool:
         """Whether a keyframe should be recorded at `time` [s]."""
-        return not self._frames or time >= self._times[-1] + self.interval - 1e-9
+        return time >= self.next_due
+
+    @property
+    def next_due(self) -> float:
+        """The time from which the next keyframe is due [s] (-inf when there is none yet)."""
+        return self._times[-1] + self.interval - 1e-9 if self._frames else -math.inf
 
     def update(self, frame: Keyframe) -> None:
         """Append `frame` (later than every stored one) and drop frames older than the horizon."""

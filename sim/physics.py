@@ -225,9 +225,18 @@ class Physics:
 
     # --- stepping ----------------------------------------------------------------------------
     def step(
-        self, n: int = 1, control: Callable[[], np.ndarray] | None = None, *, period: int = 1
+        self,
+        n: int = 1,
+        control: Callable[[], np.ndarray] | None = None,
+        *,
+        period: int = 1,
+        until_event: bool = False,
     ) -> StepResult:
         """Advance `n` substeps; never raises on a physics blow-up.
+
+        After every substep the state is checked (MuJoCo's bad-state warnings, non-finite
+        positions or speeds, a ball over `ArenaConfig.max_ball_speed`): the first bad one ends
+        the call, its result `diverged`.
 
         Args:
             n: Substeps to take.
@@ -239,6 +248,8 @@ class Physics:
                 MjData must be run this way, so that what they see depends only on the state
                 (the held torques are part of it: restore-and-replay stays exact).
             period: The control's period in substeps (a controller slower than the physics).
+            until_event: Stop after the first substep that produced contact events (so that
+                the caller can act on them at once: `StepResult.substeps` says how many ran).
         """
         m, d = self.model, self.data
         warnings = self._warnings[_BAD]  # A view: the counters of MuJoCo's bad-state warnings.
@@ -248,6 +259,7 @@ class Physics:
         ctrl = self._ctrl_view
         step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
         steps_per_s = self._steps_per_s
+        qpos, qvel, vel, max_sq = self._qpos, self._qvel, self._ball_lin_vel, self._max_speed_sq
         for k in range(n):
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
             if control is None or (period > 1 and round(t * steps_per_s) % period):
@@ -260,21 +272,19 @@ class Physics:
                     ctrl[...] = control()
                 step2(m, d)
             update(d, events, t)
+            diverged = None
             if warnings.tobytes() != before:
-                return StepResult(
-                    events=tuple(events),
-                    substeps=k + 1,
-                    diverged="MuJoCo reported NaN or unstable state",
-                )
-        if not (_is_all_finite(self._qpos) and _is_all_finite(self._qvel)):
-            return StepResult(events=tuple(events), substeps=n, diverged="non-finite state")
-        vel = self._ball_lin_vel
-        if vel.dot(vel) > self._max_speed_sq:  # Near or over the limit: the exact test.
-            speed = float(np.linalg.norm(vel))
-            if speed > self.cfg.max_ball_speed:
-                return StepResult(
-                    events=tuple(events), substeps=n, diverged=f"ball speed {speed:.1f} m/s"
-                )
+                diverged = "MuJoCo reported NaN or unstable state"
+            elif not (_is_all_finite(qpos) and _is_all_finite(qvel)):
+                diverged = "non-finite state"
+            elif vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
+                speed = float(np.linalg.norm(vel))
+                if speed > self.cfg.max_ball_speed:
+                    diverged = f"ball speed {speed:.1f} m/s"
+            if diverged is not None:
+                return StepResult(events=tuple(events), substeps=k + 1, diverged=diverged)
+            if until_event and events:  # The first substep with events (none before it).
+                return StepResult(events=tuple(events), substeps=k + 1)
         if events:
             return StepResult(events=tuple(events), substeps=n)
         return self._quiet.get(n) or self._quiet.setdefault(n, StepResult(events=(), substeps=n))

@@ -1,12 +1,15 @@
 """``spikeball bench match``: the full match against bare ``mj_step`` of the same model, per stage.
 
 A seeded headless match (gravity on, all four arms controlled, the normal `Match`) is played in
-chunks of 0.25 s of sim time. The chunks alternate between plain ones (the real-time factor and
-the tick times) and timed ones (the per-stage breakdown, `match_stages`); after every chunk the
-same compiled model is stepped by bare ``mj_step`` for as many steps, from a copy of the match's
-state, so that a change of machine speed hits the match and its floor alike. Each tick is
-followed by what the Zenoh service builds to publish it: every event as JSON and a state message
-at 60 Hz of wall clock (the puts themselves are measured by ``spikeball bench zenoh``).
+chunks of 0.25 s of sim time, each chunk three ways from the same snapshot (`_KINDS`): as
+``spikeball run`` plays (`Match.advance`: the real-time factor and the ratio), the same with every
+stage timed (the per-stage breakdown, `match_stages`), and tick by tick as the Zenoh service plays
+(the tick times, and their own real-time factor); the three must end in the same state (else a
+warning is printed). After every chunk the same compiled model is stepped by
+bare ``mj_step`` for as many steps, from a copy of the match's state, so that a change of machine
+speed hits the match and its floor alike. What is played is followed by what the Zenoh service
+builds to publish it: every event as JSON and a state message at 60 Hz of wall clock (the puts
+themselves are measured by ``spikeball bench zenoh``).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import json
 import resource
 import statistics
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import mujoco
@@ -23,6 +27,11 @@ import numpy as np
 from sim.config import check_count, check_range
 
 _CHUNK = 0.25  # Sim time per chunk [s].
+_KINDS = ("plain", "timed", "ticks")
+"""The ways each chunk is played, from the same state: as ``spikeball run`` plays
+(`Match.advance`), the same with every stage timed, and tick by tick as the Zenoh service plays at
+real time (the tick times)."""
+_PIECE = 10  # Ticks per `Match.advance` call (what is published follows each call).
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -77,9 +86,34 @@ def _bare_seconds(model, scratch, source, steps: int) -> float:
     return time.perf_counter() - start
 
 
+def _play_chunk(kind: str, match, n: int, publisher, timer, ticks: list, wall: dict) -> int:
+    """Play `n` ticks of `match` the way `kind` says (see `_KINDS`); the events played."""
+    from server.bench.match_stages import timed_stages
+
+    n_events, start = 0, time.perf_counter()
+    if kind == "ticks":
+        for _ in range(n):
+            t0 = time.perf_counter()
+            events = match.tick()
+            publisher(events)
+            ticks.append(time.perf_counter() - t0)
+            n_events += len(events)
+    else:
+        with timed_stages(match, timer) if kind == "timed" else nullcontext():
+            advance, publish = match.advance, publisher
+            if kind == "timed":
+                publish = timer.wrap("publishing", publisher)
+            for done in range(0, n, _PIECE):
+                events = advance(min(_PIECE, n - done))
+                publish(events)
+                n_events += len(events)
+    wall[kind] += time.perf_counter() - start
+    return n_events
+
+
 def measure_match(cmd: BenchMatch) -> dict:
     """Play one repetition; its figures (the keys of the JSON line)."""
-    from server.bench.match_stages import StageTimer, timed_stages
+    from server.bench.match_stages import StageTimer
     from server.match import Match, MatchConfig
     from sim.params import MatchParams
 
@@ -90,33 +124,37 @@ def measure_match(cmd: BenchMatch) -> dict:
     total = round(cmd.seconds / period)
     chunk = max(1, round(_CHUNK / period))
     ticks: list[float] = []
-    wall = {"plain": 0.0, "timed": 0.0, "bare": 0.0}
-    sim = {"plain": 0.0, "timed": 0.0, "bare": 0.0}
-    n_events = 0
-    for k, first in enumerate(range(0, total, chunk)):
-        n = min(chunk, total - first)
-        kind = "timed" if k % 2 else "plain"
-        sim0, start = match.time, time.perf_counter()
-        if kind == "plain":
-            for _ in range(n):
-                t0 = time.perf_counter()
-                events = match.tick()
-                publisher(events)
-                ticks.append(time.perf_counter() - t0)
-                n_events += len(events)
-        else:
-            with timed_stages(match, timer):
-                tick, publish = match.tick, timer.wrap("publishing", publisher)
-                for _ in range(n):
-                    events = tick()
-                    publish(events)
-                    n_events += len(events)
-        wall[kind] += time.perf_counter() - start
-        sim[kind] += match.time - sim0
+    wall = dict.fromkeys((*_KINDS, "bare"), 0.0)
+    sim = dict.fromkeys((*_KINDS, "bare"), 0.0)
+    n_events, differ, played = 0, 0, 0
+    while played < total:
+        while match.strategy.busy:  # A snapshot would miss the planning under way.
+            match.tick()
+            played += 1
+        n = min(chunk, total - played)
+        if n <= 0:
+            break
+        start_snap, ends = match.snapshot(), set()
+        for kind in _KINDS:  # The same chunk of the game each way, from the same state.
+            if kind != _KINDS[0]:
+                match.restore(start_snap)
+                match.history.truncate_after(start_snap.tick - 1)
+            events = _play_chunk(kind, match, n, publisher, timer, ticks, wall)
+            ends.add(
+                (match.tick_count, len(match.events), match.physics.snapshot().state.tobytes())
+            )
+        n_events += events
+        differ += len(ends) > 1
+        sim_seconds = match.time - start_snap.physics.time
+        for kind in _KINDS:
+            sim[kind] += sim_seconds
+        played += n
         steps = n * match.cfg.substeps
         wall["bare"] += _bare_seconds(model, scratch, match.physics.data, steps)
         sim["bare"] += steps * model.opt.timestep
-    rtf = sim["plain"] / wall["plain"]
+    if differ:
+        print(f"warning: {differ} chunks played differently one way than another")
+    rtf, tick_rtf = sim["plain"] / wall["plain"], sim["ticks"] / wall["ticks"]
     bare_rtf = sim["bare"] / wall["bare"]
     timed_ms = max(sim["timed"], 1e-9) * 1e3
     stages = {s: round(t * 1e6 / timed_ms, 1) for s, t in timer.seconds.items()}
@@ -126,6 +164,8 @@ def measure_match(cmd: BenchMatch) -> dict:
         "bare_steps_per_s": round(bare_rtf / model.opt.timestep),
         "bare_realtime_factor": round(bare_rtf, 2),
         "ratio_to_bare": round(rtf / bare_rtf, 4),
+        "tick_realtime_factor": round(tick_rtf, 3),
+        "tick_ratio_to_bare": round(tick_rtf / bare_rtf, 4),
         "us_per_sim_ms": {
             **stages,
             "total": round(sum(timer.seconds.values()) * 1e6 / timed_ms, 1),
@@ -158,13 +198,15 @@ def run_bench_match(cmd: BenchMatch) -> int:
         r = runs[-1]
         print(f"run {k + 1}/{cmd.repeats}: {cmd.seconds:g} sim-s at {r['realtime_factor']:.2f}x "
               f"real time; bare mj_step {r['bare_steps_per_s']:,} steps/s "
-              f"({r['bare_realtime_factor']:.1f}x); ratio {r['ratio_to_bare']:.3f}")  # fmt: skip
+              f"({r['bare_realtime_factor']:.1f}x); ratio {r['ratio_to_bare']:.3f} (tick by tick "
+              f"{r['tick_ratio_to_bare']:.3f})")  # fmt: skip
     if len({(r["events"], r["points"]) for r in runs}) > 1:
         print("warning: the repetitions played different games")
     med = _median_of(runs)
     print(f"median of {cmd.repeats}: real-time factor {med['realtime_factor']:.2f}, floor "
           f"{med['bare_realtime_factor']:.1f} ({med['bare_steps_per_s']:,.0f} steps/s), "
-          f"ratio {med['ratio_to_bare']:.3f}")  # fmt: skip
+          f"ratio {med['ratio_to_bare']:.3f}; tick by tick {med['tick_realtime_factor']:.2f}x, "
+          f"ratio {med['tick_ratio_to_bare']:.3f}")  # fmt: skip
     print("us per sim ms: " + ", ".join(f"{s} {v:.1f}" for s, v in med["us_per_sim_ms"].items()))
     print(f"tick wall time: median {med['tick_ms_median']:.2f} ms, 99.9th percentile "
           f"{med['tick_ms_p999']:.1f} ms, max {med['tick_ms_max']:.1f} ms, "

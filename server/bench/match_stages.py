@@ -31,6 +31,7 @@ STAGES = (
 
 # (stage, object path from the match, attribute): the parts of a tick and the stage each counts in.
 _PARTS = (
+    ("other", "", "advance"),
     ("other", "", "tick"),
     ("physics", "physics", "step"),
     ("contacts", "physics._tracker", "update"),

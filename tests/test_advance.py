@@ -1,0 +1,71 @@
+"""`Match.advance` plays exactly the ticks `tick` plays, one by one: events, state and tick count.
+
+`advance` steps the ticks in which only physics can happen in one call of `Physics.step`; these
+tests play the same match both ways, with the things that end such a stretch on the way: contact
+events, commands, keyframes and a seek, a physics blow-up.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from server.match import Match, MatchConfig
+
+
+def _tick(match: Match, ticks: int) -> list[dict]:
+    return [e.to_dict() for _ in range(ticks) for e in match.tick()]
+
+
+def _advance(match: Match, ticks: int) -> list[dict]:
+    return [e.to_dict() for e in match.advance(ticks)]
+
+
+def _same_state(a: Match, b: Match) -> bool:
+    return a.tick_count == b.tick_count and np.array_equal(
+        a.physics.snapshot().state, b.physics.snapshot().state
+    )
+
+
+@pytest.mark.slow
+def test_advance_plays_the_same_points_as_tick_by_tick():
+    one, many = Match(MatchConfig(seed=2)), Match(MatchConfig(seed=2))
+    calls = []
+    step = many.physics.step
+    many.physics.step = lambda *args, **kw: calls.append(1) or step(*args, **kw)
+    events = _tick(one, 9000)
+    assert _advance(many, 9000) == events
+    assert len(calls) < 9000 / 5  # Most ticks were stepped in stretches.
+    assert sum(e["type"] == "point" for e in events) >= 1  # Serves, rallies, a point at least.
+    assert _same_state(one, many)
+    assert [e.to_dict() for e in many.events] == [e.to_dict() for e in one.events]
+
+
+def test_advance_applies_commands_and_replays_them_after_a_seek_as_tick_by_tick():
+    one, many = Match(MatchConfig(seed=3)), Match(MatchConfig(seed=3))
+    got = {}
+    for match, play in ((one, _tick), (many, _advance)):
+        events = play(match, 1500)
+        match.set_param("ball_speed", 1.4)
+        events += play(match, 1500)
+        match.seek(2.0)  # Replays the command at its tick, as the first time.
+        events += play(match, 1500)
+        got[play] = events
+    assert got[_advance] == got[_tick]
+    assert any(e["type"] == "param_change" for e in got[_tick])
+    assert _same_state(one, many)
+
+
+def test_advance_voids_a_rally_at_the_tick_where_the_ball_blows_up():
+    one, many = Match(MatchConfig(seed=1)), Match(MatchConfig(seed=1))
+    got = {}
+    for match, play in ((one, _tick), (many, _advance)):
+        events = play(match, 2500)
+        dof = match.physics.model.joint("ball").dofadr[0]
+        match.physics.data.qvel[dof : dof + 3] = (0.0, 0.0, 400.0)  # Over the speed limit.
+        events += play(match, 500)
+        got[play] = events
+    voided = [e for e in got[_tick] if e["type"] == "rally_voided"]
+    assert len(voided) == 1 and voided[0]["time"] == pytest.approx(2.501)
+    assert got[_advance] == got[_tick]
+    assert _same_state(one, many)
