@@ -268,3 +268,23 @@ def test_ramp_profile_per_joint_is_no_worse_than_shared_ramps_and_its_pieces_are
             np.abs(v1 - profile.cruise) / profile.ramp_out,
         )
         assert (np.abs(ddq) <= ramp_acc + 1e-6).all()
+
+
+def test_inverse_kinematics_solves_each_row_of_a_batch_as_on_its_own(setup):
+    from control.arm.ik import IkConfig, compute_pose_ik
+
+    _, kin, _ = setup
+    rng = np.random.default_rng(3)
+    cfg = IkConfig()
+    pos, rot = kin.compute_paddle_transform(1, kin.ready_q)
+    face = pos + rng.normal(0.0, 0.08, (4, 3))
+    normal = rot[:, 2] + rng.normal(0.0, 0.3, (4, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    seeds = kin.ready_q + rng.normal(0.0, 0.4, (4, 7))
+    q, pos_err, angle = compute_pose_ik(kin, 1, face, normal, seeds, q_ref=kin.ready_q, cfg=cfg)
+    for i in range(4):
+        alone = compute_pose_ik(kin, 1, face[i : i + 1], normal[i : i + 1], seeds[i : i + 1],
+                                q_ref=kin.ready_q, cfg=cfg)  # fmt: skip
+        assert np.array_equal(alone[0][0], q[i])
+        assert (alone[1][0], alone[2][0]) == (pos_err[i], angle[i])
+    assert (pos_err < cfg.pos_tolerance).sum() >= 2  # Most rows converge, at their own pace.

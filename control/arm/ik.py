@@ -84,6 +84,12 @@ def _normal_error(n: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
     return axis * (angle / sin), angle
 
 
+# Entries (row-major index) of the skew matrix [n]x with n's component and sign at each.
+_SKEW_TO = np.array([1, 2, 3, 5, 6, 7])
+_SKEW_FROM = np.array([2, 1, 2, 0, 1, 0])
+_SKEW_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
+
+
 def compute_pose_ik(
     kin: ArenaKinematics,
     robot: int,
@@ -93,59 +99,75 @@ def compute_pose_ik(
     *,
     q_ref: np.ndarray,
     cfg: IkConfig,
-) -> tuple[np.ndarray, float, float]:
-    """One seed's solution: joints (7,) [rad], position error [m] and normal error [rad].
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Solutions from several seeds at once: joints (B, 7) [rad], position errors (B,) [m] and
+    normal errors (B,) [rad].
 
-    Inputs are trusted (checked by the caller): `face_pos` (3,) [m], unit `normal` (3,),
-    `q_seed` and `q_ref` (7,) [rad].
+    Each row is solved as on its own (the same arithmetic, so the same result bit for bit): a
+    row stops after its own convergence plus `IkConfig.settle_iterations`, or after
+    `IkConfig.iterations`. Inputs are trusted (checked by the caller): `face_pos` (B, 3) [m],
+    unit `normal` (B, 3), `q_seed` (B, 7) and `q_ref` (7,) [rad].
     """
     lo, hi = kin.lower + cfg.limit_margin, kin.upper - cfg.limit_margin
     zone_lo, zone_hi = kin.lower + cfg.limit_zone, kin.upper - cfg.limit_zone
     inv_speed = 1.0 / kin.speed_limits
     weight = (kin.speed_limits.min() * inv_speed) ** 2 * (cfg.null_gain / (1.0 + cfg.minmax_gain))
     push_gain, minmax_gain = cfg.null_gain * cfg.limit_weight, cfg.minmax_gain
+    rows = len(q_seed)
     q = clip(q_seed, lo, hi)
     damp = cfg.damping * np.eye(6)
-    a = np.empty((6, NQ))
-    a_pos, a_rot = a[:3], a[3:]
-    e = np.empty(6)
-    e_pos, e_rot = e[:3], e[3:]
-    skew = np.zeros((3, 3))
+    a = np.empty((rows, 6, NQ))
+    a_pos, a_rot = a[:, :3], a[:, 3:]
+    jac = np.empty((rows, 6, NQ))
+    p, n = np.empty((rows, 3)), np.empty((rows, 3))
+    e = np.empty((rows, 6))
+    e_pos, e_rot = e[:, :3], e[:, 3:]
+    skew = np.zeros((rows, 3, 3))
+    skew_flat, skew_entries = skew.reshape(rows, 9), np.empty((rows, 6))
+    e_sq = np.empty((rows, 6))
     zero = np.zeros(NQ)
     tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
     max_step = cfg.max_step
-    settle = 0
+    settle = np.zeros(rows, dtype=int)
+    active = np.ones(rows, dtype=bool)
     sub, maximum, mm = np.subtract, np.maximum, np.matmul
+    frame = kin.compute_paddle_frame
     for _ in range(cfg.iterations):
-        p, rot, jac = kin.compute_paddle_frame(robot, q)
-        n = rot[:, 2]
+        for i in np.flatnonzero(active):
+            p[i], rot, jac[i] = frame(robot, q[i])
+            n[i] = rot[:, 2]
         sub(face_pos, p, out=e_pos)
         sub(normal, n, out=e_rot)
-        if e_pos.dot(e_pos) < tol_pos and e_rot.dot(e_rot) < tol_n:
-            settle += 1
-            if settle > cfg.settle_iterations:
-                break
+        sq = np.multiply(e, e, out=e_sq).reshape(rows, 2, 3).sum(axis=2)
+        settle += (sq[:, 0] < tol_pos) & (sq[:, 1] < tol_n) & active
+        active &= settle <= cfg.settle_iterations
+        if not active.any():
+            break
         # d n / dq = (J_w columns) x n = -[n]x J_w.
-        n0, n1, n2 = n
-        skew[0, 1], skew[0, 2], skew[1, 0] = n2, -n1, -n2
-        skew[1, 2], skew[2, 0], skew[2, 1] = n0, n1, -n0
-        a_pos[...] = jac[:3]
-        mm(skew, jac[3:], out=a_rot)
+        np.multiply(n[:, _SKEW_FROM], _SKEW_SIGN, out=skew_entries)
+        skew_flat[:, _SKEW_TO] = skew_entries
+        a_pos[...] = jac[:, :3]
+        mm(skew, jac[:, 3:], out=a_rot)
         push = maximum(zone_lo - q, zero)
         push -= maximum(q - zone_hi, zero)
         to_ref = q_ref - q
         r = np.abs(to_ref) * inv_speed
-        r /= r.max() + 1e-9
+        r /= r.max(axis=1, keepdims=True) + 1e-9
         secondary = weight * (1.0 + minmax_gain * r**4) * to_ref
         secondary += push_gain * push
         # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
-        step = secondary + a.T @ solve_linear(a @ a.T + damp, e - a @ secondary)
-        biggest = float(np.abs(step).max())
-        if biggest > max_step:
-            step *= max_step / biggest
-        q = clip(q + step, lo, hi)
-    p, rot = kin.compute_paddle_transform(robot, q)
-    return q, float(np.linalg.norm(face_pos - p)), _normal_error(rot[:, 2], normal)[1]
+        a_t = a.transpose(0, 2, 1)
+        task = solve_linear(a @ a_t + damp, e - (a @ secondary[:, :, None])[:, :, 0])
+        step = secondary + (a_t @ task[:, :, None])[:, :, 0]
+        biggest = np.abs(step).max(axis=1)
+        step *= np.where(biggest > max_step, max_step / biggest, 1.0)[:, None]  # (x 1 is exact)
+        np.copyto(q, clip(q + step, lo, hi), where=active[:, None])
+    pos_err, angle = np.empty(rows), np.empty(rows)
+    for i in range(rows):
+        p_i, rot = kin.compute_paddle_transform(robot, q[i])
+        pos_err[i] = np.linalg.norm(face_pos[i] - p_i)
+        angle[i] = _normal_error(rot[:, 2], normal[i])[1]
+    return q, pos_err, angle
 
 
 def compute_seeds(kin: ArenaKinematics, robot: int, face_pos: np.ndarray, q0: np.ndarray) -> list:

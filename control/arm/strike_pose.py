@@ -46,19 +46,23 @@ def compute_strike_poses(
         q_ref: Reference joints (seeds and travel times are taken from them), shape (7,) [rad].
         cfg: The planner's configuration (`ik`, `two_sided`, `paddle_thickness`, residuals).
     """
-    out: list[StrikePose] = []
+    rows = []  # (side, face centre, seed): each face from the first two seeds, solved at once
     for side in (1.0, -1.0) if cfg.two_sided else (1.0,):
         pos = face_pos if side > 0 else face_pos - cfg.paddle_thickness * normal
-        for seed in compute_seeds(kin, robot, pos, q_ref)[:2]:
-            q, pos_err, angle = compute_pose_ik(
-                kin, robot, pos, side * normal, seed, q_ref=q_ref, cfg=cfg.ik
+        rows += [(side, pos, seed) for seed in compute_seeds(kin, robot, pos, q_ref)[:2]]
+    sides = np.array([side for side, _, _ in rows])
+    qs, pos_errs, angles = compute_pose_ik(
+        kin, robot, np.array([pos for _, pos, _ in rows]), sides[:, None] * normal,
+        np.array([seed for _, _, seed in rows]), q_ref=q_ref, cfg=cfg.ik,
+    )  # fmt: skip
+    out: list[StrikePose] = []
+    for side, q, pos_err, angle in zip(sides, qs, pos_errs.tolist(), angles.tolist()):
+        ok = pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual
+        if all(np.abs(q - other.q).max() > 1e-3 for other in out):
+            travel = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
+            residual = math.hypot(pos_err, cfg.ik.angle_weight * angle)
+            out.append(
+                StrikePose(travel=travel, q=q, side=float(side), residual=residual, converged=ok)
             )
-            ok = pos_err <= cfg.max_pos_residual and angle <= cfg.max_angle_residual
-            if all(np.abs(q - other.q).max() > 1e-3 for other in out):
-                travel = float(np.max(np.abs(q - q_ref) / kin.speed_limits))
-                residual = math.hypot(pos_err, cfg.ik.angle_weight * angle)
-                out.append(
-                    StrikePose(travel=travel, q=q, side=side, residual=residual, converged=ok)
-                )
     out.sort(key=lambda c: (not c.converged, c.travel if c.converged else c.residual))
     return out
