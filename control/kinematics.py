@@ -16,7 +16,7 @@ and dynamics equal MuJoCo's. Two kinds of model are built:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import mujoco
 import numpy as np
@@ -257,6 +257,16 @@ class ArenaKinematics:
         q, dq, ddq = self._check_q(q), self._check_q(dq, "dq"), self._check_q(ddq, "ddq")
         model, data = self.arm_models[robot], self._arm_datas[robot]
         return pin.rnea(model, data, q, dq, ddq).copy()
+
+    def compute_inverse_dynamics_rows(
+        self, robot: int, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+    ) -> Iterator[np.ndarray]:
+        """`compute_inverse_dynamics` of each row of the (n, 7) float arrays `q`, `dq`, `ddq`
+        in turn, without the checks (planning passes sampled plans: finite by construction);
+        each torque (7,) [N m] is valid until the next one is made."""
+        model, data, rnea = self.arm_models[check_robot(robot)], self._arm_datas[robot], pin.rnea
+        for k in range(len(q)):
+            yield rnea(model, data, q[k], dq[k], ddq[k])
 
     def compute_paddle_bias_acc(self, robot: int, q, dq) -> np.ndarray:
         """``Jdot qdot`` (6,) of the paddle: its acceleration at zero joint acceleration."""

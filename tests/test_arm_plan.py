@@ -288,3 +288,15 @@ def test_inverse_kinematics_solves_each_row_of_a_batch_as_on_its_own(setup):
         assert np.array_equal(alone[0][0], q[i])
         assert (alone[1][0], alone[2][0]) == (pos_err[i], angle[i])
     assert (pos_err < cfg.pos_tolerance).sum() >= 2  # Most rows converge, at their own pace.
+
+
+def test_sampling_many_times_gives_each_sample_bit_for_bit():
+    q0, q1, v0 = np.zeros(7), np.linspace(-1.0, 1.0, 7), np.full(7, 0.3)
+    profile = compute_ramp_profile(q0, v0, q1, 0 * q1, 0.9, np.full(7, 2.0), np.full(7, 10.0))
+    plan = build_joint_plan(2, 1.0, compute_ramp_pieces(q0, v0, q1, 0 * q1, profile), t_hit=1.4)
+    times = np.concatenate([[0.5, plan.t_end, plan.t_end + 1.0], np.linspace(1.0, 1.9, 37)])
+    q, dq, ddq = plan.sample_many(times)
+    for k, t in enumerate(times):
+        one = plan.sample(float(t))
+        assert all(np.array_equal(a, b[k]) for a, b in zip(one, (q, dq, ddq)))
+    assert np.array_equal(q[0], q0) and np.array_equal(q[2], plan.sample(plan.t_end)[0])

@@ -31,6 +31,9 @@ class IkConfig:
 
     iterations: int = 40
     """Largest number of iterations per seed."""
+    give_up: int = 40
+    """A seed not converged after this many iterations is given up (converged seeds go on
+    settling up to `iterations`)."""
     pos_tolerance: float = 1e-4
     """Position error below which a seed has converged [m]."""
     angle_tolerance: float = 1e-3
@@ -132,7 +135,9 @@ def compute_pose_ik(
     active = np.ones(rows, dtype=bool)
     sub, maximum, mm = np.subtract, np.maximum, np.matmul
     frame = kin.compute_paddle_frame
-    for _ in range(cfg.iterations):
+    for it in range(cfg.iterations):
+        if it == cfg.give_up:
+            active &= settle > 0
         for i in np.flatnonzero(active):
             p[i], rot, jac[i] = frame(robot, q[i])
             n[i] = rot[:, 2]

@@ -26,28 +26,42 @@ import numpy as np
 from control.kinematics import NQ, ArenaKinematics
 
 _RAMP_FRACTIONS = np.array([0.06, 0.09, 0.13, 0.18, 0.24, 0.31, 0.4, 0.5])
+_FA, _FB = np.meshgrid(_RAMP_FRACTIONS, _RAMP_FRACTIONS, indexing="ij")
+_GRID_IN, _GRID_OUT = (f[_FA + _FB <= 1.0 + 1e-9][:, None] for f in (_FA, _FB))
+"""The grid of (first, last) ramp fractions whose sum is at most 1, as columns (c, 1)."""
 _DERIV1 = np.arange(1, 6, dtype=float)
 _DERIV2 = np.arange(2, 6, dtype=float) * np.arange(1, 5, dtype=float)
 
 
-def compute_quintic(q0, v0, a0, q1, v1, a1, duration: float) -> np.ndarray:
+def compute_quintic(q0, v0, a0, q1, v1, a1, duration) -> np.ndarray:
     """Coefficients (6, n) of the quintic from state (`q0`, `v0`, `a0`) to (`q1`, `v1`, `a1`).
 
     ``q(s) = sum_i c[i] s^i`` for ``s`` in ``[0, duration]`` [s]; every argument has shape (n,).
+    Stacks of m quintics at once: states of shape (m, n), `duration` a sequence of m floats; the
+    coefficients then have shape (m, 6, n).
     """
     q0, v0, a0, q1, v1, a1 = (np.asarray(x, dtype=float) for x in (q0, v0, a0, q1, v1, a1))
-    T = float(duration)
+    if q0.ndim == 1:
+        return _quintic(q0, v0, a0, q1, v1, a1, *_powers(float(duration)))
+    powers = np.array([_powers(float(t)) for t in duration]).T[:, :, None]  # (5, m, 1)
+    return np.stack(_quintic(q0, v0, a0, q1, v1, a1, *powers), axis=1)
+
+
+def _powers(T: float) -> tuple[float, float, float, float, float]:
+    """``T, T^2, 2 T^3, 2 T^4, 2 T^5`` in Python floats (the same values for one or many)."""
+    return T, T**2, 2 * T**3, 2 * T**4, 2 * T**5
+
+
+def _quintic(q0, v0, a0, q1, v1, a1, T, T2, T3x2, T4x2, T5x2):
     d = q1 - q0
-    return np.stack(
-        [
-            q0,
-            v0,
-            0.5 * a0,
-            (20 * d - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T**2) / (2 * T**3),
-            (-30 * d + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T**2) / (2 * T**4),
-            (12 * d - 6 * (v1 + v0) * T - (a0 - a1) * T**2) / (2 * T**5),
-        ]
-    )
+    return [
+        q0,
+        v0,
+        0.5 * a0,
+        (20 * d - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T2) / T3x2,
+        (-30 * d + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T2) / T4x2,
+        (12 * d - 6 * (v1 + v0) * T - (a0 - a1) * T2) / T5x2,
+    ]
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -115,9 +129,16 @@ class JointPlan:
 
     def sample_many(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """`sample` at each of `times` (n,): arrays of shape (n, 7) each."""
-        out = np.empty((len(times), 3, NQ))
-        for i, t in enumerate(times):
-            self.sample_into(float(t), out[i])
+        times = np.asarray(times, dtype=float).reshape(-1)
+        knots = self.knots
+        k = np.maximum(np.searchsorted(knots, times, side="right") - 1, 0)
+        k = np.minimum(k, len(knots) - 2)
+        s = np.maximum(times - knots[k], 0.0)[:, None]
+        s2 = s * s
+        powers = np.hstack((np.ones_like(s), s, s2, s2 * s, s2 * s2, s2 * s2 * s))  # (n, 6)
+        # One (1, 6) x (6, 7) product per sample and derivative, as `sample_into` makes it.
+        out = np.matmul(powers[:, None, None, :], self._stacked[k])[:, :, 0]  # type: ignore[attr-defined]
+        out[times >= knots[-1]] = self._final  # type: ignore[attr-defined]
         return out[:, 0], out[:, 1], out[:, 2]
 
 
@@ -170,9 +191,7 @@ def compute_ramp_profile(
     the one with the lowest worst ratio.
     """
     T = float(duration)
-    fa, fb = np.meshgrid(_RAMP_FRACTIONS, _RAMP_FRACTIONS, indexing="ij")
-    keep = fa + fb <= 1.0 + 1e-9
-    ta, tb = (fa[keep] * T)[:, None], (fb[keep] * T)[:, None]  # (c, 1)
+    ta, tb = _GRID_IN * T, _GRID_OUT * T  # (c, 1)
     v0, v1 = np.asarray(v0, dtype=float), np.asarray(v1, dtype=float)
     d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
     vc = (d - 0.5 * v0 * ta - 0.5 * v1 * tb) / (T - 0.5 * ta - 0.5 * tb)  # (c, 7)
@@ -195,9 +214,10 @@ def compute_ramp_profile(
 
 
 def _ramp_state(
-    q0, v0, q1, v1, profile: RampProfile, t: float
+    q0, v0, q1, v1, profile: RampProfile, t
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity and acceleration of every joint of `profile` at time `t` [s]."""
+    """Position, velocity and acceleration of every joint of `profile` at time `t` [s] (a float,
+    or a column (m, 1) of times: then arrays (m, 7))."""
     T, ta, tb, vc = profile.duration, profile.ramp_in, profile.ramp_out, profile.cruise
     # First ramp: v = v0 + (vc - v0) h(s), h = 3 s^2 - 2 s^3, s = t / Ta; q integrates it.
     s = np.clip(t / np.maximum(ta, 1e-12), 0.0, 1.0)
@@ -227,12 +247,11 @@ def compute_ramp_pieces(q0, v0, q1, v1, profile: RampProfile) -> list[tuple[floa
     cuts = np.unique(np.clip(cuts, 0.0, T))
     cuts = cuts[np.concatenate([[True], np.diff(cuts) > 1e-9])]
     cuts[-1] = T  # The last cut kept (within 1e-9 of T) is the end.
-    states = [_ramp_state(q0, v0, q1, v1, profile, float(t)) for t in cuts]
-    states[0], states[-1] = (q0, v0, states[0][2]), (q1, v1, states[-1][2])
-    return [
-        (float(t1 - t0), compute_quintic(a[0], a[1], a[2], b[0], b[1], b[2], float(t1 - t0)))
-        for t0, t1, a, b in zip(cuts[:-1], cuts[1:], states[:-1], states[1:])
-    ]
+    q, v, a = _ramp_state(q0, v0, q1, v1, profile, cuts[:, None])  # (cuts, 7) each
+    q[0], v[0], q[-1], v[-1] = q0, v0, q1, v1
+    durations = (cuts[1:] - cuts[:-1]).tolist()
+    coeffs = compute_quintic(q[:-1], v[:-1], a[:-1], q[1:], v[1:], a[1:], durations)
+    return list(zip(durations, coeffs))
 
 
 def compute_limit_violation(
@@ -264,8 +283,7 @@ def compute_limit_violation(
     if ratio[k, j] > speed_margin + 1e-6:
         return f"speed: joint {j + 1} at {ratio[k, j]:.0%} of its limit"
     limit = kin.torque_limits * torque_margin
-    for k in range(times.size):
-        tau = kin.compute_inverse_dynamics(plan.robot, q[k], dq[k], ddq[k])
+    for k, tau in enumerate(kin.compute_inverse_dynamics_rows(plan.robot, q, dq, ddq)):
         over = np.abs(tau) / limit
         j = int(np.argmax(over))
         if over[j] > 1.0:
