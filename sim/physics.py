@@ -42,6 +42,11 @@ class StepResult:
     """Why the physics is invalid (NaN, blow-up), or ``None`` when all is well."""
 
 
+def _diverged(events: list[ContactEvent], k: int, why: str) -> StepResult:
+    """The result of a call that stopped at its substep `k` because the state went bad."""
+    return StepResult(events=tuple(events), substeps=k + 1, diverged=why)
+
+
 @dataclass(frozen=True, kw_only=True)
 class PhysicsSnapshot:
     """A full copy of the simulation state; `Physics.restore` makes it current again."""
@@ -258,11 +263,12 @@ class Physics:
         update = self._tracker.update
         ctrl = self._ctrl_view
         step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
-        steps_per_s = self._steps_per_s
         qpos, qvel, vel, max_sq = self._qpos, self._qvel, self._ball_lin_vel, self._max_speed_sq
+        isfinite = math.isfinite
+        index = round(d.time * self._steps_per_s)  # The substep's index (its time / timestep).
         for k in range(n):
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
-            if control is None or (period > 1 and round(t * steps_per_s) % period):
+            if control is None or (index + k) % period:
                 step(m, d)
             else:
                 step1(m, d)
@@ -272,17 +278,16 @@ class Physics:
                     ctrl[...] = control()
                 step2(m, d)
             update(d, events, t)
-            diverged = None
             if warnings.tobytes() != before:
-                diverged = "MuJoCo reported NaN or unstable state"
-            elif not (_is_all_finite(qpos) and _is_all_finite(qvel)):
-                diverged = "non-finite state"
-            elif vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
+                return _diverged(events, k, "MuJoCo reported NaN or unstable state")
+            if not (isfinite(qpos.dot(qpos)) or _is_all_finite(qpos)) or not (
+                isfinite(qvel.dot(qvel)) or _is_all_finite(qvel)
+            ):  # One dot product each, unless it is not finite.
+                return _diverged(events, k, "non-finite state")
+            if vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
                 speed = float(np.linalg.norm(vel))
                 if speed > self.cfg.max_ball_speed:
-                    diverged = f"ball speed {speed:.1f} m/s"
-            if diverged is not None:
-                return StepResult(events=tuple(events), substeps=k + 1, diverged=diverged)
+                    return _diverged(events, k, f"ball speed {speed:.1f} m/s")
             if until_event and events:  # The first substep with events (none before it).
                 return StepResult(events=tuple(events), substeps=k + 1)
         if events:
