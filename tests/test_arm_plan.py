@@ -300,3 +300,24 @@ def test_sampling_many_times_gives_each_sample_bit_for_bit():
         one = plan.sample(float(t))
         assert all(np.array_equal(a, b[k]) for a, b in zip(one, (q, dq, ddq)))
     assert np.array_equal(q[0], q0) and np.array_equal(q[2], plan.sample(plan.t_end)[0])
+
+
+def test_inverse_kinematics_gives_up_a_seed_that_does_not_converge_and_lets_others_settle(setup):
+    from control.arm.ik import IkConfig, compute_pose_ik
+
+    _, kin, _ = setup
+    pos, rot = kin.compute_paddle_transform(0, kin.ready_q)
+    far = kin.shoulders[0] + np.array([3.0, 0.0, 0.0])  # Far out of reach.
+    face, normal = np.array([pos + 0.02 * rot[:, 2], far]), np.array([rot[:, 2], rot[:, 2]])
+    seeds = np.array([kin.ready_q, kin.ready_q])
+    calls = []
+    frame = kin.compute_paddle_frame
+    kin.compute_paddle_frame = lambda robot, q: calls.append(q.copy()) or frame(robot, q)
+    try:
+        cfg = IkConfig(give_up=10, iterations=40)
+        q, pos_err, _ = compute_pose_ik(kin, 0, face, normal, seeds, q_ref=kin.ready_q, cfg=cfg)
+    finally:
+        del kin.compute_paddle_frame
+    assert pos_err[0] < cfg.pos_tolerance and pos_err[1] > 1.0
+    # The far row stopped at the tenth iteration; the near one converged and settled before it.
+    assert len(calls) <= 2 * cfg.give_up

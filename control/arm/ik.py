@@ -31,7 +31,7 @@ class IkConfig:
 
     iterations: int = 40
     """Largest number of iterations per seed."""
-    give_up: int = 40
+    give_up: int = 24
     """A seed not converged after this many iterations is given up (converged seeds go on
     settling up to `iterations`)."""
     pos_tolerance: float = 1e-4
