@@ -18,6 +18,7 @@ from control.strategy import Strategy
 from server.attempts import AttemptLog
 from server.frames import StateFrame, build_state_frame, compute_body_names
 from server.match_config import MatchConfig, MatchSnapshot
+from server.quiet_ticks import compute_quiet_ticks
 from server.timeline import Timeline
 from sim import Physics
 from sim.dead_ball import build_play_area
@@ -25,7 +26,13 @@ from sim.events import AttemptEvent, Event, ParamChangeEvent, RallyVoidedEvent
 from sim.history import History, Keyframe
 from sim.params import compute_param_change
 from sim.physics import PhysicsSnapshot, StepResult
-from sim.referee import begin_serve, build_referee, update_referee, void_rally
+from sim.referee import (
+    begin_serve,
+    build_referee,
+    compute_time_limit,
+    update_referee,
+    void_rally,
+)
 from sim.referee_state import Phase, RefereeState
 
 log = logging.getLogger(__name__)
@@ -140,9 +147,9 @@ class Match:
             try:
                 result = self.physics.step(quiet, control=self.driver.compute_torques,
                                            period=self.driver.rate.period, until_event=True)  # fmt: skip
-            except Exception as exc:  # As in `tick` (the stretch's length is then unknown).
+            except Exception as exc:  # As in `tick`; the control runs at the stretch's last step.
                 log.exception("control step failed")
-                result = StepResult(events=(), substeps=1, diverged=f"control failed: {exc}")
+                result = StepResult(events=(), substeps=quiet, diverged=f"control failed: {exc}")
             self.tick_count += result.substeps
             done += result.substeps
             if result.events or result.diverged is not None or self.driver.fault is not None:
@@ -159,7 +166,7 @@ class Match:
         return max(1, min(at_most, math.floor(ticks) if ticks < at_most else at_most))
 
     def _count_quiet_ticks(self) -> int:
-        """How many of the next ticks can only step the physics (0 or 1: the next one cannot)."""
+        """How many of the next ticks can only step the physics (0: not even the next one)."""
         if (
             self._publish is not None
             or self.cfg.substeps != 1
@@ -168,29 +175,14 @@ class Match:
             or self.finished
         ):
             return 0
-        physics, ref = self.physics, self.referee
-        h = physics.model.opt.timestep
-        now = physics.time
-        # Deadlines of what a tick checks at its start (times the tick starts at) ...
-        starts = [self.history.next_due]
-        if ref.phase is Phase.DEAD_BALL:
-            starts.append(self.next_serve - 1e-9)
-        # ... and after its physics (times the tick ends at: one step later).
-        ends = []
-        if ref.phase is Phase.RALLY:
-            if ref.net_since is not None:
-                ends.append(ref.net_since + ref.cfg.roll_time)
-            ends.append(ref.possession_start + ref.cfg.possession_timeout)
-        elif ref.phase in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT):
-            ends.append(ref.possession_start + ref.cfg.possession_timeout)
-        horizon = min([*starts, *(t - h for t in ends)], default=math.inf)
-        # A margin of a microsecond against the rounding of the time MuJoCo accumulates.
-        count = math.floor((horizon - now - 1e-6) / h) if math.isfinite(horizon) else 10**9
-        # The stretch ends with the next control step, whose failure the tick after it reports.
-        period = self.driver.rate.period
-        index = round(now / h)
-        count = min(count, (-index) % period + 1, self.timeline.quiet_ticks(self.tick_count))
-        return max(count, 0)
+        ref = self.referee
+        return compute_quiet_ticks(
+            now=self.physics.time, timestep=self.physics.model.opt.timestep,
+            starts=(self.history.next_due,
+                    self.next_serve - 1e-9 if ref.phase is Phase.DEAD_BALL else math.inf),
+            ends=(compute_time_limit(ref),), control_period=self.driver.rate.period,
+            commands=self.timeline.quiet_ticks(self.tick_count),
+        )  # fmt: skip
 
     def _start_tick(self, out: list[Event]) -> bool:
         """What a tick does before its physics: commands, a keyframe, a toss (False: finished)."""

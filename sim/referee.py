@@ -246,6 +246,21 @@ def update_referee(
     return state, out
 
 
+def compute_time_limit(state: RefereeState) -> float:
+    """The sim time [s] after which the passage of time alone ends the point (a ball rolling on
+    the net, a possession or serve timeout: `update_referee` faults at any ``now`` past it);
+    ``inf`` when no clock runs."""
+    cfg = state.cfg
+    if state.phase is Phase.RALLY:
+        limit = state.possession_start + cfg.possession_timeout
+        if state.net_since is not None:
+            limit = min(limit, state.net_since + cfg.roll_time)
+        return limit
+    if state.phase in (Phase.SERVE_TOSS, Phase.SERVE_FLIGHT):
+        return state.possession_start + cfg.possession_timeout
+    return math.inf
+
+
 def _next_players(state: RefereeState) -> tuple[int, ...]:
     """The robots allowed to play the ball next."""
     if state.touches >= state.cfg.max_touches:
