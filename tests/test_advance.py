@@ -69,3 +69,17 @@ def test_advance_voids_a_rally_at_the_tick_where_the_ball_blows_up():
     assert len(voided) == 1 and voided[0]["time"] == pytest.approx(2.501)
     assert got[_advance] == got[_tick]
     assert _same_state(one, many)
+
+
+def test_quiet_ticks_end_before_every_deadline_and_with_the_next_control_step():
+    from server.quiet_ticks import compute_quiet_ticks
+
+    def quiet(now, starts=(), ends=(), commands=10**9):
+        return compute_quiet_ticks(now=now, timestep=0.001, starts=starts, ends=ends,
+                                   control_period=10, commands=commands)  # fmt: skip
+
+    assert quiet(1.001) == 10  # Steps 1001-1010: the control step 1010 is the last.
+    assert quiet(1.000) == 1 and quiet(1.009) == 2
+    assert quiet(1.001, starts=(1.005,)) == 3  # Ticks starting at 1.001-1.003 (conservative).
+    assert quiet(1.001, ends=(1.005,)) == 2  # Ticks ending at 1.002 and 1.003.
+    assert quiet(1.001, commands=0) == 0 and quiet(1.001, starts=(0.5,)) == 0
