@@ -31,7 +31,7 @@ _KINDS = ("plain", "timed", "ticks")
 """The ways each chunk is played, from the same state: as ``spikeball run`` plays
 (`Match.advance`), the same with every stage timed, and tick by tick as the Zenoh service plays at
 real time (the tick times)."""
-_PIECE = 10  # Ticks per `Match.advance` call (what is published follows each call).
+_PIECE = 50  # Ticks per `Match.advance` call, as `spikeball run` plays (publishing follows each).
 
 
 @dataclass(frozen=True, kw_only=True)
