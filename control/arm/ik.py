@@ -168,10 +168,10 @@ def compute_pose_ik(
         step *= np.where(biggest > max_step, max_step / biggest, 1.0)[:, None]  # (x 1 is exact)
         np.copyto(q, clip(q + step, lo, hi), where=active[:, None])
     pos_err, angle = np.empty(rows), np.empty(rows)
-    for i in range(rows):
-        p_i, rot = kin.compute_paddle_transform(robot, q[i])
-        pos_err[i] = np.linalg.norm(face_pos[i] - p_i)
-        angle[i] = _normal_error(rot[:, 2], normal[i])[1]
+    for row in range(rows):
+        p_row, rot = kin.compute_paddle_transform(robot, q[row])
+        pos_err[row] = np.linalg.norm(face_pos[row] - p_row)
+        angle[row] = _normal_error(rot[:, 2], normal[row])[1]
     return q, pos_err, angle
 
 
