@@ -115,12 +115,7 @@ class Match:
         steps = self.strategy.steps
         if not self._start_tick(out):
             return out
-        try:
-            result = self.physics.step(self.cfg.substeps, control=self.driver.compute_torques,
-                                       period=self.driver.rate.period)  # fmt: skip
-        except Exception as exc:  # A controller failure voids the rally like a blow-up.
-            log.exception("control step failed")
-            result = StepResult(events=(), substeps=0, diverged=f"control failed: {exc}")
+        result = self._step_physics(self.cfg.substeps, until_event=False)
         self.tick_count += 1
         self._finish_tick(result, steps, out)
         return out
@@ -132,8 +127,9 @@ class Match:
         Ticks in which nothing but physics can happen are stepped together, in one call of
         `Physics.step` that stops at the first contact event: no command, keyframe, toss,
         planning step or referee deadline falls in them, gravity is on (else every tick checks
-        for a dead ball) and there is no publish hook. The tick that ends such a stretch with an
-        event, a blow-up or a control step goes on as `tick` would go on after its physics.
+        for a dead ball) and there is no publish hook; a stretch ends with the next control step.
+        The tick that ends a stretch with an event, a blow-up or a controller failure goes on as
+        `tick` would go on after its physics.
         """
         out: list[Event] = []
         done = 0
@@ -144,12 +140,7 @@ class Match:
                 done += 1
                 continue
             steps = self.strategy.steps
-            try:
-                result = self.physics.step(quiet, control=self.driver.compute_torques,
-                                           period=self.driver.rate.period, until_event=True)  # fmt: skip
-            except Exception as exc:  # As in `tick`; the control runs at the stretch's last step.
-                log.exception("control step failed")
-                result = StepResult(events=(), substeps=quiet, diverged=f"control failed: {exc}")
+            result = self._step_physics(quiet, until_event=True)
             self.tick_count += result.substeps
             done += result.substeps
             if result.events or result.diverged is not None or self.driver.fault is not None:
@@ -157,6 +148,17 @@ class Match:
                 self._finish_tick(result, steps, tick_out)
                 out.extend(tick_out)
         return out
+
+    def _step_physics(self, n: int, *, until_event: bool) -> StepResult:
+        """`n` substeps with the arm driver at its rate; a controller that raises voids the rally
+        like a blow-up (the ticks are then counted as taken: a stretch's control runs at its
+        last substep)."""
+        try:
+            return self.physics.step(n, control=self.driver.compute_torques,
+                                     period=self.driver.rate.period, until_event=until_event)  # fmt: skip
+        except Exception as exc:
+            log.exception("control step failed")
+            return StepResult(events=(), substeps=n, diverged=f"control failed: {exc}")
 
     def count_ticks_before(self, end: float, *, at_most: int) -> int:
         """At least 1 and at most `at_most` ticks that all start before sim time `end` [s] (one

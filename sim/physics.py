@@ -264,7 +264,6 @@ class Physics:
         ctrl = self._ctrl_view
         step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
         qpos, qvel, vel, max_sq = self._qpos, self._qvel, self._ball_lin_vel, self._max_speed_sq
-        isfinite = math.isfinite
         index = round(d.time * self._steps_per_s)  # The substep's index (its time / timestep).
         for k in range(n):
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
@@ -280,9 +279,7 @@ class Physics:
             update(d, events, t)
             if warnings.tobytes() != before:
                 return _diverged(events, k, "MuJoCo reported NaN or unstable state")
-            if not (isfinite(qpos.dot(qpos)) or _is_all_finite(qpos)) or not (
-                isfinite(qvel.dot(qvel)) or _is_all_finite(qvel)
-            ):  # One dot product each, unless it is not finite.
+            if not (_is_all_finite(qpos) and _is_all_finite(qvel)):
                 return _diverged(events, k, "non-finite state")
             if vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
                 speed = float(np.linalg.norm(vel))
