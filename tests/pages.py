@@ -164,11 +164,25 @@ def throttle_drawing(page, fps: float) -> None:
     page.evaluate(_THROTTLE, fps)
 
 
+def screenshot(page, tries: int = 3) -> bytes:
+    """A PNG of `page`. Software WebGL can take seconds per frame on a loaded machine, and a
+    screenshot waits for a new frame: one that times out is taken again (`tries` in all)."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    for attempt in range(tries):
+        try:
+            return page.screenshot(timeout=60_000)
+        except PlaywrightTimeout:
+            if attempt == tries - 1:
+                raise
+    raise AssertionError("no screenshot")
+
+
 def pixels(page) -> np.ndarray:
     """The 3D view of the page (left of the control panel) as RGB integers."""
     from PIL import Image
 
-    img = np.asarray(Image.open(io.BytesIO(page.screenshot(timeout=60_000))).convert("RGB"))
+    img = np.asarray(Image.open(io.BytesIO(screenshot(page))).convert("RGB"))
     return img.astype(int)[:, :900]
 
 

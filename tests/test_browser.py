@@ -19,6 +19,7 @@ from pages import (
     pixels,
     press,
     require_chromium,
+    screenshot,
     start,
     stop,
     team_pixels,
@@ -70,7 +71,7 @@ def test_the_page_draws_the_arena_with_both_team_colours(served):
     assert red > 40 and blue > 40, f"team colours: {red} red and {blue} blue pixels"
     if os.environ.get("SPIKEBALL_SCREENSHOT"):  # The README's picture (the canvas fades in).
         time.sleep(15.0)
-        SHOT.write_bytes(page.screenshot())
+        SHOT.write_bytes(screenshot(page))
 
 
 def _ball_moved(page, seconds: float = 1.5) -> bool:
