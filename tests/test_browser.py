@@ -124,6 +124,12 @@ def test_the_timeline_slider_and_the_arrow_keys_seek(served):
     press(page, "Space", game, lambda g: g["running"])
 
 
+def test_unticking_gravity_changes_the_matchs_parameters(served):
+    _, page, game, _ = served
+    assert game()["params"]["gravity"] is True
+    toggle(page.get_by_label("Gravity"), game, lambda g: g["params"]["gravity"] is False)
+
+
 def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     browser, first, game, url = served
     # Small pages drawing a few frames per second: software WebGL draws every page on the CPU,
@@ -157,9 +163,3 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
             page.close()
         throttle_drawing(first, 0.0)
     assert np.isfinite(game()["time"])
-
-
-def test_unticking_gravity_changes_the_matchs_parameters(served):
-    _, page, game, _ = served
-    assert game()["params"]["gravity"] is True
-    toggle(page.get_by_label("Gravity"), game, lambda g: g["params"]["gravity"] is False)
