@@ -25,8 +25,12 @@ _BAD = slice(min(map(int, _BAD_WARNINGS)), max(map(int, _BAD_WARNINGS)) + 1)
 assert _BAD.stop - _BAD.start == len(_BAD_WARNINGS), "the bad-state warnings are consecutive"
 
 
-def _is_all_finite(values: np.ndarray) -> bool:
-    """Whether every entry of the 1-D `values` is finite (one dot product, else entry by entry)."""
+def is_all_finite(values: np.ndarray) -> bool:
+    """Whether every entry of the 1-D array `values` is finite.
+
+    One dot product: a NaN or an infinity makes ``values @ values`` non-finite; only then (or when
+    squares of huge finite values overflow it) are the entries checked one by one.
+    """
     return math.isfinite(values.dot(values)) or bool(np.isfinite(values).all())
 
 
@@ -279,7 +283,7 @@ class Physics:
             update(d, events, t)
             if warnings.tobytes() != before:
                 return _diverged(events, k, "MuJoCo reported NaN or unstable state")
-            if not (_is_all_finite(qpos) and _is_all_finite(qvel)):
+            if not (is_all_finite(qpos) and is_all_finite(qvel)):
                 return _diverged(events, k, "non-finite state")
             if vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
                 speed = float(np.linalg.norm(vel))

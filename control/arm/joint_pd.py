@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.arm.osc import NonFiniteControl, compute_nonfinite_message, is_all_finite
+from control.arm.osc import NonFiniteControl, compute_nonfinite_message
 from sim import Physics
+from sim.physics import is_all_finite
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -27,8 +27,6 @@ operations on (4, ., .) stacks with preallocated outputs.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from control.arm.osc_config import OscConfig
@@ -36,6 +34,7 @@ from control.arm.paddle_targets import PaddleTargets
 from control.kinematics import NQ, ArenaKinematics
 from control.linalg import clip, solve_linear
 from sim import NUM_ROBOTS, Physics
+from sim.physics import is_all_finite
 
 
 class NonFiniteControl(ValueError):
@@ -52,15 +51,6 @@ def compute_nonfinite_message(controller: str, quantities: dict[str, np.ndarray]
             plural = "s" if arms.size > 1 else ""
             bad.append(f"{name} of arm{plural} {', '.join(map(str, arms))}")
     return f"{controller}: non-finite {'; '.join(bad) or 'values'}; no torques returned"
-
-
-def is_all_finite(values: np.ndarray) -> bool:
-    """Whether every entry of the 1-D array `values` is finite.
-
-    One dot product: a NaN or an infinity makes ``values @ values`` non-finite; only then (or when
-    squares of huge finite values overflow it) are the entries checked one by one.
-    """
-    return math.isfinite(values.dot(values)) or bool(np.isfinite(values).all())
 
 
 class OperationalSpaceController:
