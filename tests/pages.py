@@ -150,20 +150,6 @@ def click(locator) -> None:
     locator.dispatch_event("click", timeout=120_000)
 
 
-_THROTTLE = """(fps) => {
-  window.__raf = window.__raf || window.requestAnimationFrame.bind(window);
-  const raf = window.__raf;
-  window.requestAnimationFrame = fps > 0 ? (cb) => setTimeout(() => raf(cb), 1000 / fps) : raf;
-}"""
-
-
-def throttle_drawing(page, fps: float) -> None:
-    """Let `page` draw at most `fps` frames per second (0: as often as it likes again). Software
-    WebGL draws every page on the CPU: several pages at full rate starve a loaded machine, while
-    what reaches each page (the stream, the controls) does not depend on how often it draws."""
-    page.evaluate(_THROTTLE, fps)
-
-
 def screenshot(page, tries: int = 3) -> bytes:
     """A PNG of `page`. Software WebGL can take seconds per frame on a loaded machine, and a
     screenshot waits for a new frame: one that times out is taken again (`tries` in all)."""

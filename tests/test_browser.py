@@ -23,7 +23,6 @@ from pages import (
     start,
     stop,
     team_pixels,
-    throttle_drawing,
     toggle,
     wait_for_url,
     wait_until_drawn,
@@ -132,12 +131,14 @@ def test_unticking_gravity_changes_the_matchs_parameters(served):
 
 def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     browser, first, game, url = served
-    # Small pages drawing a few frames per second: software WebGL draws every page on the CPU,
-    # and three full ones starve a loaded machine's main threads.
-    others = [open_counted_page(browser, url, viewport=(960, 600)) for _ in range(2)]
+    # The two other pages keep their 3D views out of sight: software WebGL draws every visible
+    # page on the CPU, and a first draw of the arena takes a minute on a loaded 2-core machine.
+    # They still take every scene update (counted in their worker and on their main thread) and
+    # show the panel.
+    others = [open_counted_page(browser, url, viewport=(960, 600), draw=False) for _ in range(2)]
     try:
-        for page in (first, *others):
-            throttle_drawing(page, 5.0)
+        for page in others:  # Out of sight, as `draw=False` asks.
+            assert page.evaluate(_VIEW_BOTTOM) < 0
         game.wait(lambda g: g["running"])
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
@@ -161,5 +162,11 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     finally:
         for page in others:
             page.close()
-        throttle_drawing(first, 0.0)
     assert np.isfinite(game()["time"])
+
+
+_VIEW_BOTTOM = """() => {
+  const view = document.querySelectorAll("canvas")[1].parentElement.parentElement.parentElement;
+  return view.getBoundingClientRect().bottom;
+}"""
+"""Where the bottom of a page's 3D view is [px from the top of the window]."""

@@ -62,17 +62,32 @@ PAGE_COUNTER = """
 """
 """Counts the same batches as they reach the page's main thread (an init script)."""
 
+OUT_OF_SIGHT = """
+(() => {
+  const style = document.createElement('style');
+  style.textContent = 'div[style*="z-index: 0"]:has(> div > div > canvas) '
+    + '{ transform: translateY(-300vh) !important; }';
+  document.addEventListener('DOMContentLoaded', () => document.head.appendChild(style));
+})();
+"""
+"""Moves the page's 3D view out of sight from the start (an init script): viser then skips drawing
+it, while the page still takes every message and shows the panel. Software WebGL draws each
+visible page on the CPU, where a first draw of the arena can take a minute."""
+
 
 def find_chromium() -> str | None:
     """The system's Chromium, if installed."""
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-def open_counted_page(browser, url: str, *, viewport=(1280, 800)):
-    """A page on `url` whose scene updates are counted (see `count_updates`)."""
+def open_counted_page(browser, url: str, *, viewport=(1280, 800), draw: bool = True):
+    """A page on `url` whose scene updates are counted (see `count_updates`); with `draw` off,
+    its 3D view is out of sight (`OUT_OF_SIGHT`)."""
     page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
     page.set_default_timeout(120_000)  # Software WebGL can keep the main thread busy for long.
     page.add_init_script(PAGE_COUNTER)
+    if not draw:
+        page.add_init_script(OUT_OF_SIGHT)
     page.goto(url)
     deadline = time.monotonic() + 60
     while not page.workers and time.monotonic() < deadline:
