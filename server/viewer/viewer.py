@@ -12,6 +12,7 @@ import collections
 import sys
 import threading
 import time
+import traceback
 
 import numpy as np
 import viser
@@ -204,8 +205,10 @@ class Viewer:
             except Exception as exc:  # A bad message or a client's hiccup never stops the viewer.
                 if time.monotonic() - self._error_at > 5.0:
                     self._error_at = time.monotonic()
-                    print(f"spikeball view: {type(exc).__name__}: {exc} (going on)",
-                          file=sys.stderr, flush=True)  # fmt: skip
+                    where = traceback.extract_tb(exc.__traceback__)[-1]
+                    print(f"spikeball view: {type(exc).__name__}: {exc} (in {where.name}, "
+                          f"{where.filename}:{where.lineno}; going on)", file=sys.stderr,
+                          flush=True)  # fmt: skip
             self.link.fresh.wait(timeout=1.0 / rate)  # Until a message arrives.
             self.link.fresh.clear()
 
