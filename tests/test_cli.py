@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pytest
 
 from server.cli import main
@@ -133,6 +134,18 @@ def test_bench_physics_ends_with_one_json_line():
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout.strip().splitlines()[-1])
     assert summary["bench"] == "physics" and summary["steps_per_s_pd"] > 0
+
+
+def test_bench_physics_measures_processes_stepping_at_once_against_one_alone():
+    out = _spikeball("bench", "physics", "--steps", "200", "--repeats", "2", "--processes", "2")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    alone, together = summary["steps_per_s_one_alone"], summary["steps_per_s_all_at_once"]
+    assert len(alone) == len(together) == len(summary["parallel_speedups"]) == 2
+    assert all(a > 0 and t > 0 for a, t in zip(alone, together, strict=True))
+    expected = [t / a for a, t in zip(alone, together, strict=True)]
+    assert np.allclose(summary["parallel_speedups"], expected, rtol=1e-2)
+    assert "2 processes at once" in out.stdout
 
 
 def test_run_plays_a_short_game_and_its_summary_is_what_its_event_file_says(tmp_path):

@@ -1,8 +1,12 @@
-"""``spikeball bench physics``: steps per second of the bare arena, with and without joint PD."""
+"""``spikeball bench physics``: steps per second of the bare arena, with and without joint PD;
+with ``--processes N``, also the bare rate of N processes stepping at once against one alone: how
+much N cores of this machine give for independent work (the ceiling of ``spikeball run --jobs N``).
+"""
 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import statistics
 import time
 from dataclasses import dataclass
@@ -20,11 +24,56 @@ class BenchPhysics:
     """Physics steps per repetition."""
     repeats: int = 7
     """Repetitions; the median is reported."""
+    processes: int = 1
+    """Above 1: also step bare arenas in this many processes at once, `repeats` times, each
+    after a run of one process alone (`steps` x 40 steps per process and run)."""
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
         check_count("steps", self.steps, 1, 10_000_000)
         check_count("repeats", self.repeats, 1, 1000)
+        check_count("processes", self.processes, 1, 64)
+
+
+def _bare_rate(steps: int, start=None, out=None) -> float:
+    """Bare ``mj_step`` rate of a fresh arena [steps/s], timed after `start` (a barrier) is
+    passed; put in `out` (a queue) too when given."""
+    from sim import Physics
+
+    physics = Physics()
+    physics.set_ball((0.0, 0.0, 1.0))
+    m, d = physics.model, physics.data
+    for _ in range(min(steps, 1000)):  # Warm up.
+        mujoco.mj_step(m, d)
+    physics.reset()
+    if start is not None:
+        start.wait()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(m, d)
+    rate = steps / (time.perf_counter() - t0)
+    if out is not None:
+        out.put(rate)
+    return rate
+
+
+def measure_parallel(steps: int, processes: int) -> tuple[float, float]:
+    """One process alone, then `processes` at once from one barrier: the rate of the one and the
+    summed rate of the many [steps/s]."""
+    ctx = multiprocessing.get_context("spawn")
+    alone = ctx.Queue()
+    one = ctx.Process(target=_bare_rate, args=(steps, None, alone))
+    one.start()
+    single = alone.get()
+    one.join()
+    start, out = ctx.Barrier(processes), ctx.Queue()
+    workers = [ctx.Process(target=_bare_rate, args=(steps, start, out)) for _ in range(processes)]
+    for worker in workers:
+        worker.start()
+    total = sum(out.get() for _ in workers)
+    for worker in workers:
+        worker.join()
+    return single, total
 
 
 def run_bench_physics(cmd: BenchPhysics) -> int:
@@ -66,5 +115,21 @@ def run_bench_physics(cmd: BenchPhysics) -> int:
         "us_per_step_pd": round(1e6 / loop, 2),
         "timestep": dt,
     }
+    if cmd.processes > 1:
+        n = cmd.processes
+        pairs = [measure_parallel(40 * cmd.steps, n) for _ in range(cmd.repeats)]
+        speedups = [total / single for single, total in pairs]
+        print(
+            f"bare mj_step in {n} processes at once: {statistics.median(speedups):.2f}x the rate "
+            f"of one alone (median of {cmd.repeats}; each: "
+            f"{', '.join(f'{x:.2f}' for x in speedups)}): the ceiling of `--jobs {n}` here"
+        )
+        summary |= {
+            "processes": n,
+            "parallel_speedup": round(statistics.median(speedups), 3),
+            "parallel_speedups": [round(x, 3) for x in speedups],
+            "steps_per_s_one_alone": [round(single) for single, _ in pairs],
+            "steps_per_s_all_at_once": [round(total) for _, total in pairs],
+        }
     print(json.dumps(summary))
     return 0
