@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import queue as queues
 import statistics
 import time
 from dataclasses import dataclass
@@ -57,6 +58,16 @@ def _bare_rate(steps: int, start=None, out=None) -> float:
     return rate
 
 
+def _take(queue, worker, seconds: float = 600.0) -> float:
+    """The next rate in `queue`; a worker that died or hangs is an error, not a wait forever."""
+    try:
+        return queue.get(timeout=seconds)
+    except queues.Empty:
+        raise RuntimeError(
+            f"a stepping process gave no rate within {seconds:g} s (exit code {worker.exitcode})"
+        ) from None
+
+
 def measure_parallel(steps: int, processes: int) -> tuple[float, float]:
     """One process alone, then `processes` at once from one barrier: the rate of the one and the
     summed rate of the many [steps/s]."""
@@ -64,13 +75,13 @@ def measure_parallel(steps: int, processes: int) -> tuple[float, float]:
     alone = ctx.Queue()
     one = ctx.Process(target=_bare_rate, args=(steps, None, alone))
     one.start()
-    single = alone.get()
+    single = _take(alone, one)
     one.join()
     start, out = ctx.Barrier(processes), ctx.Queue()
     workers = [ctx.Process(target=_bare_rate, args=(steps, start, out)) for _ in range(processes)]
     for worker in workers:
         worker.start()
-    total = sum(out.get() for _ in workers)
+    total = sum(_take(out, worker) for worker in workers)
     for worker in workers:
         worker.join()
     return single, total
