@@ -36,6 +36,15 @@ class BenchPhysics:
         check_count("processes", self.processes, 1, 64)
 
 
+def _bare_seconds(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
+    """Wall time of `steps` bare ``mj_step`` calls [s]."""
+    step = mujoco.mj_step
+    start = time.perf_counter()
+    for _ in range(steps):
+        step(model, data)
+    return time.perf_counter() - start
+
+
 def _bare_rate(steps: int, start=None, out=None) -> float:
     """Bare ``mj_step`` rate of a fresh arena [steps/s], timed after `start` (a barrier) is
     passed; put in `out` (a queue) too when given."""
@@ -43,16 +52,11 @@ def _bare_rate(steps: int, start=None, out=None) -> float:
 
     physics = Physics()
     physics.set_ball((0.0, 0.0, 1.0))
-    m, d = physics.model, physics.data
-    for _ in range(min(steps, 1000)):  # Warm up.
-        mujoco.mj_step(m, d)
+    _bare_seconds(physics.model, physics.data, min(steps, 1000))  # Warm up.
     physics.reset()
     if start is not None:
         start.wait()
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(m, d)
-    rate = steps / (time.perf_counter() - t0)
+    rate = steps / _bare_seconds(physics.model, physics.data, steps)
     if out is not None:
         out.put(rate)
     return rate
@@ -103,11 +107,7 @@ def run_bench_physics(cmd: BenchPhysics) -> int:
             physics.step(1, control=pd.compute)
         loop_rates.append(cmd.steps / (time.perf_counter() - start))
         physics.reset()
-        m, d = physics.model, physics.data
-        start = time.perf_counter()
-        for _ in range(cmd.steps):
-            mujoco.mj_step(m, d)
-        bare_rates.append(cmd.steps / (time.perf_counter() - start))
+        bare_rates.append(cmd.steps / _bare_seconds(physics.model, physics.data, cmd.steps))
     loop = statistics.median(loop_rates)
     bare = statistics.median(bare_rates)
     dt = physics.model.opt.timestep
