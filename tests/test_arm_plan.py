@@ -175,6 +175,29 @@ def test_infeasible_strike_gives_plan_failure_with_reason(setup, change, words):
     assert words in out.reason
 
 
+def test_ramp_profile_peak_speed_is_never_below_the_mean_speed():
+    # The planner drops a strike pose whose mean joint speed is over budget without profiling it.
+    rng = np.random.default_rng(7)
+    speed_max, acc_max = np.full(7, 2.0), np.full(7, 10.0)
+    for _ in range(300):
+        q0, q1 = rng.uniform(-2, 2, 7), rng.uniform(-2, 2, 7)
+        v0, v1 = rng.uniform(-3, 3, 7), rng.uniform(-3, 3, 7)
+        duration = rng.uniform(0.1, 1.5)
+        profile = compute_ramp_profile(q0, v0, q1, v1, duration, speed_max, acc_max)
+        mean = np.abs(q1 - q0) / (duration * speed_max)
+        assert np.all(profile.speed_ratio >= mean * (1 - 1e-12))
+
+
+def test_strike_whose_joint_must_average_over_its_speed_limit_is_too_fast(setup):
+    _, kin, planner = setup
+    q_hit = kin.ready_q.copy()
+    q_hit[1] += 1.0  # Joint 2 by 1 rad in 0.2 s: 5 rad/s on average, over its 2.175 rad/s.
+    out = planner._strike_from_pose(0, kin.ready_q, np.zeros(7), 0.0, 0.2, q_hit, 1.0,
+                                    np.array([0.0, 0.0, 1.0]), 0.5, kin.ready_q)  # fmt: skip
+    assert isinstance(out, PlanFailure)
+    assert out.reason.startswith("too fast: joint 2 speed 5.00 rad/s on average")
+
+
 @pytest.mark.parametrize(
     "change",
     [

@@ -184,6 +184,17 @@ class ArmPlanner:
 
     def _strike_from_pose(self, robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready):
         lead = t_hit - now
+        # A profile's peak speed is at least its mean (`compute_ramp_profile`'s cruise speed makes
+        # the mean a weighted mean of the start, cruise and contact speeds): a joint whose mean
+        # speed is over budget makes the pose too fast whatever the contact velocity.
+        mean = np.abs(q_hit - q0) / (lead * self._speed)
+        j = int(np.argmax(mean))
+        if mean[j] > 1.0 + 1e-9:
+            need, limit = mean[j] * self._speed[j], self._speed[j]
+            return PlanFailure(
+                reason=f"too fast: joint {j + 1} speed {need:.2f} rad/s on average > "
+                f"{limit:.2f} rad/s in {lead:.2f} s"
+            )
         candidates = compute_contact_velocities(
             self.kin, robot, q_hit, side * normal, speed * normal, (q_hit - q0) / lead,
             max_tilt_rate=self.cfg.max_tilt_rate, max_residual=self.cfg.max_vel_residual,
