@@ -21,6 +21,7 @@ import numpy as np
 
 from control.arm.ik import compute_tangent_basis
 from control.kinematics import ArenaKinematics
+from control.linalg import solve_linear
 
 _ANGLES = np.radians([0.0, 45.0, 90.0, 135.0])
 _OCTAGON = np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)  # (4, 2) tangent directions
@@ -133,7 +134,7 @@ def compute_approach_velocity(
     reg = 1e-12 * np.eye(null.shape[1])
     for _ in range(iterations):
         mw = m.T * weights
-        z = np.linalg.solve(mw @ m + reg, mw @ c)
+        z = solve_linear(mw @ m + reg, mw @ c)
         r = np.abs(m @ z - c)
         worst = float(r.max())
         if worst < best:

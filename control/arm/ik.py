@@ -134,16 +134,18 @@ def compute_pose_ik(
     settle = np.zeros(rows, dtype=int)
     active = np.ones(rows, dtype=bool)
     sub, maximum, mm = np.subtract, np.maximum, np.matmul
+    # The reductions behind ndarray.sum and .max, without their Python wrappers.
+    add_reduce, max_reduce = np.add.reduce, np.maximum.reduce
     frame = kin.compute_paddle_frame
     for it in range(cfg.iterations):
         if it == cfg.give_up:
             active &= settle > 0
-        for i in np.flatnonzero(active):
+        for i in np.flatnonzero(active).tolist():  # Python ints: the cheapest indexing.
             p[i], rot, jac[i] = frame(robot, q[i])
             n[i] = rot[:, 2]
         sub(face_pos, p, out=e_pos)
         sub(normal, n, out=e_rot)
-        sq = np.multiply(e, e, out=e_sq).reshape(rows, 2, 3).sum(axis=2)
+        sq = add_reduce(np.multiply(e, e, out=e_sq).reshape(rows, 2, 3), axis=2)
         settle += (sq[:, 0] < tol_pos) & (sq[:, 1] < tol_n) & active
         active &= settle <= cfg.settle_iterations
         if not active.any():
@@ -157,14 +159,14 @@ def compute_pose_ik(
         push -= maximum(q - zone_hi, zero)
         to_ref = q_ref - q
         r = np.abs(to_ref) * inv_speed
-        r /= r.max(axis=1, keepdims=True) + 1e-9
+        r /= max_reduce(r, axis=1, keepdims=True) + 1e-9
         secondary = weight * (1.0 + minmax_gain * r**4) * to_ref
         secondary += push_gain * push
         # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
         a_t = a.transpose(0, 2, 1)
         task = solve_linear(a @ a_t + damp, e - (a @ secondary[:, :, None])[:, :, 0])
         step = secondary + (a_t @ task[:, :, None])[:, :, 0]
-        biggest = np.abs(step).max(axis=1)
+        biggest = max_reduce(np.abs(step), axis=1)
         step *= np.where(biggest > max_step, max_step / biggest, 1.0)[:, None]  # (x 1 is exact)
         np.copyto(q, clip(q + step, lo, hi), where=active[:, None])
     pos_err, angle = np.empty(rows), np.empty(rows)
