@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 
@@ -21,9 +22,16 @@ class Pacer:
         self._last_sim: float | None = None
 
     def update(
-        self, sim_time: float, factor: float, *, max_lag: float = 0.25, min_sleep: float = 0.002
+        self,
+        sim_time: float,
+        factor: float,
+        *,
+        max_lag: float = 0.25,
+        min_sleep: float = 0.002,
+        wake_in: float = math.inf,
     ) -> None:
-        """Sleep until the wall clock catches up with `sim_time` at `factor` (no-op when 0).
+        """Sleep until the wall clock catches up with `sim_time` at `factor` (no-op when 0), or
+        for `wake_in` [s] if that comes first (the loop has something to do then).
 
         The loop sleeps only once it is `min_sleep` [s] ahead (a tick of 1 ms is not worth a sleep
         and a wake-up of its own); if it falls more than `max_lag` [s] of wall time behind, the
@@ -40,6 +48,8 @@ class Pacer:
             return
         due = self._wall0 + (sim_time - self._sim0) / factor
         if due - now >= min_sleep:
-            self._sleep(due - now)
+            nap = min(due - now, wake_in)
+            if nap > 0:
+                self._sleep(nap)
         elif now - due > max_lag:
             self._sim0, self._wall0 = sim_time, now

@@ -29,6 +29,8 @@ log = logging.getLogger(__name__)
 
 _MAX_QUERIES = 64
 """Queries answered per loop turn at most (a flood never stalls play)."""
+_MAX_LEAD = 0.02
+"""Longest lead of the match over the wall clock before the loop sleeps [s] (slow state rates)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -60,9 +62,11 @@ class MatchService:
         self.stop = False
         """Set to end `run` (a signal handler may set it)."""
         self._pacer = Pacer()
-        self._min_sleep = min(0.002, 0.5 / cfg.rate)
-        """Shortest pacing sleep [s]: awake at least twice per state period, so that a fast
-        stream keeps its rate."""
+        self._lead = min(_MAX_LEAD, 1.0 / cfg.rate)
+        """How far the match runs ahead of the wall clock before the loop sleeps [s]: a state
+        period, so that the loop plays the ticks of one period in a burst and then sleeps until
+        the next state message is due (a thread that sleeps and wakes for every few ticks costs
+        about twice the CPU per sim second here, see `spikeball bench zenoh`)."""
         self._scene = encode_json(build_scene(self.match.physics.model, match_id=cfg.match_id))
         drop = zenoh.CongestionControl.DROP
         self._pub_state = session.declare_publisher(
@@ -102,7 +106,8 @@ class MatchService:
             events = match.tick()
             if events:
                 self._publish_events(events)
-            self._pacer.update(match.time, match.params.realtime_factor, min_sleep=self._min_sleep)
+            self._pacer.update(match.time, match.params.realtime_factor, min_sleep=self._lead,
+                               wake_in=self._state_due - time.monotonic())  # fmt: skip
         else:
             time.sleep(0.002)
         now = time.monotonic()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from server.pacing import Pacer
@@ -41,6 +42,29 @@ def test_pacer_sleeps_once_per_few_ticks_and_still_holds_real_time():
     assert clock.t - 100.0 == pytest.approx(1.0, abs=0.002)  # Behind by less than 2 ms.
     assert 300 <= len(sleeps) <= 500  # Every second or third tick (not 1000 sleeps)...
     assert min(sleeps) >= 0.002 - 1e-9  # ... of 2 ms each.
+
+
+def test_pacer_with_a_lead_sleeps_once_per_state_period_and_wakes_when_a_state_is_due():
+    clock = _Clock()
+    sleeps: list[float] = []
+
+    def sleep(dt: float) -> None:
+        sleeps.append(dt)
+        clock.sleep(dt)
+
+    pacer = Pacer(clock=clock, sleep=sleep)
+    period, due, sent = 1 / 60, 100.0, []
+    for k in range(1001):  # 1 ms ticks that take no wall time, at real time, as MatchService.
+        pacer.update(k * 0.001, 1.0, min_sleep=period, wake_in=due - clock.t)
+        if clock.t >= due:
+            sent.append(clock.t)
+            due += period
+    assert clock.t - 100.0 == pytest.approx(1.0, abs=period)
+    assert 55 <= len(sleeps) <= 65  # One sleep per state period, not one per few ticks...
+    assert (
+        len(sent) == 61 and max(t - d for t, d in zip(sent, 100.0 + period * np.arange(61))) < 1e-9
+    )
+    # ... and no later than the state due: the wake-up is the message's.
 
 
 def test_pacer_factor_zero_never_sleeps():
