@@ -120,9 +120,10 @@ class Match:
         self._finish_tick(result, steps, out)
         return out
 
-    def advance(self, ticks: int) -> list[Event]:
-        """Play `ticks` ticks (fewer if the match finishes); their events, the same as from
-        `ticks` calls of `tick`.
+    def advance(self, ticks: int, *, stop_when_planning: bool = False) -> list[Event]:
+        """Play `ticks` ticks (fewer if the match finishes, or with `stop_when_planning` once a
+        touch is being planned after the first tick: a caller that publishes between planning
+        steps); their events, the same as from as many calls of `tick`.
 
         Ticks in which nothing but physics can happen are stepped together, in one call of
         `Physics.step` that stops at the first contact event: no command, keyframe, toss,
@@ -134,6 +135,8 @@ class Match:
         out: list[Event] = []
         done = 0
         while done < ticks and not self.finished:
+            if stop_when_planning and done and self.strategy.busy:
+                break
             quiet = min(self._count_quiet_ticks(), ticks - done)
             if quiet < 2:
                 out.extend(self.tick())

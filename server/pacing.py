@@ -21,6 +21,19 @@ class Pacer:
         self._wall0 = 0.0
         self._last_sim: float | None = None
 
+    def count_ticks(
+        self, sim_time: float, factor: float, *, tick: float, lead: float, at_most: int
+    ) -> int:
+        """How many ticks of `tick` [s] of sim time to play now, so that the match ends them at
+        most `lead` [s] of wall time ahead of the clock at `factor` (at least 1; `at_most` when
+        the factor is 0, as fast as possible; 1 until `update` has set the reference)."""
+        if factor <= 0:
+            return at_most
+        if factor != self._factor or self._last_sim is None or sim_time < self._last_sim:
+            return 1
+        ahead = self._wall0 + (sim_time - self._sim0) / factor - self._clock()
+        return max(1, min(at_most, math.floor((lead - ahead) * factor / tick + 1e-9)))
+
     def update(
         self,
         sim_time: float,

@@ -31,6 +31,9 @@ _MAX_QUERIES = 64
 """Queries answered per loop turn at most (a flood never stalls play)."""
 _MAX_LEAD = 0.02
 """Longest lead of the match over the wall clock before the loop sleeps [s] (slow state rates)."""
+_MAX_BURST = 20
+"""Most ticks played in one loop turn (`Match.advance`), between two looks at the queries and
+the state stream."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -62,6 +65,8 @@ class MatchService:
         self.stop = False
         """Set to end `run` (a signal handler may set it)."""
         self._pacer = Pacer()
+        self._tick_seconds = self.match.physics.model.opt.timestep * match_cfg.substeps
+        """Sim time of one tick [s] (the same for every match this service starts)."""
         self._lead = min(_MAX_LEAD, 1.0 / cfg.rate)
         """How far the match runs ahead of the wall clock before the loop sleeps [s]: a state
         period, so that the loop plays the ticks of one period in a burst and then sleeps until
@@ -103,10 +108,15 @@ class MatchService:
         self._serve_queries()
         match = self.match
         if self.running and not match.finished:
-            events = match.tick()
+            factor = match.params.realtime_factor
+            n = 1
+            if not match.strategy.busy:  # Planning steps get a loop turn each (see `advance`).
+                n = self._pacer.count_ticks(match.time, factor, tick=self._tick_seconds,
+                                            lead=self._lead, at_most=_MAX_BURST)  # fmt: skip
+            events = match.advance(n, stop_when_planning=True) if n > 1 else match.tick()
             if events:
                 self._publish_events(events)
-            self._pacer.update(match.time, match.params.realtime_factor, min_sleep=self._lead,
+            self._pacer.update(match.time, factor, min_sleep=self._lead,
                                wake_in=self._state_due - time.monotonic())  # fmt: skip
         else:
             time.sleep(0.002)

@@ -83,3 +83,19 @@ def test_quiet_ticks_end_before_every_deadline_and_with_the_next_control_step():
     assert quiet(1.001, starts=(1.005,)) == 3  # Ticks starting at 1.001-1.003 (conservative).
     assert quiet(1.001, ends=(1.005,)) == 2  # Ticks ending at 1.002 and 1.003.
     assert quiet(1.001, commands=0) == 0 and quiet(1.001, starts=(0.5,)) == 0
+
+
+def test_advance_that_stops_when_planning_leaves_each_planning_step_to_the_next_call():
+    one, many = Match(MatchConfig(seed=2)), Match(MatchConfig(seed=2))
+    events = _tick(one, 3000)
+    got, calls, stops = [], 0, 0
+    while many.tick_count < 3000:
+        before = many.tick_count
+        n = min(20, 3000 - before)
+        got += [e.to_dict() for e in many.advance(n, stop_when_planning=True)]
+        calls += 1
+        if many.tick_count - before < n:  # Stopped early: a planning step is next.
+            assert many.strategy.busy
+            stops += 1
+    assert got == events and _same_state(one, many)
+    assert stops >= 5 and calls < 3000 / 5

@@ -84,3 +84,15 @@ def test_pacer_restarts_its_reference_after_a_seek_back():
     pacer.update(2.0, 1.0)  # Rewound: no sleep, no catch-up.
     pacer.update(2.5, 1.0)
     assert clock.t - start == pytest.approx(0.5)
+
+
+def test_pacer_counts_the_ticks_that_keep_the_match_within_its_lead():
+    clock = _Clock()
+    pacer = Pacer(clock=clock, sleep=clock.sleep)
+    assert pacer.count_ticks(0.0, 1.0, tick=0.001, lead=0.016, at_most=50) == 1  # No reference.
+    pacer.update(0.0, 1.0)
+    assert pacer.count_ticks(0.0, 1.0, tick=0.001, lead=0.016, at_most=50) == 16
+    assert pacer.count_ticks(0.010, 1.0, tick=0.001, lead=0.016, at_most=50) == 6  # 10 ms ahead.
+    assert pacer.count_ticks(0.030, 1.0, tick=0.001, lead=0.016, at_most=50) == 1  # Always one.
+    assert pacer.count_ticks(0.0, 2.0, tick=0.001, lead=0.016, at_most=50) == 1  # New factor.
+    assert pacer.count_ticks(0.0, 0.0, tick=0.001, lead=0.016, at_most=50) == 50  # Flat out.
