@@ -3,8 +3,9 @@
 A seeded headless match (gravity on, all four arms controlled, the normal `Match`) is played in
 chunks of 0.25 s of sim time, each chunk three ways from the same snapshot (`_KINDS`): as
 ``spikeball run`` plays (`Match.advance`: the real-time factor and the ratio), the same with every
-stage timed (the per-stage breakdown, `match_stages`), and tick by tick as the Zenoh service plays
-(the tick times, and their own real-time factor); the three must end in the same state (else a
+stage timed (the per-stage breakdown, `match_stages`), and tick by tick (the tick times: how long
+a tick, a planning step's above all, holds the loop, which the Zenoh service gives a turn of its
+own; and their own real-time factor); the three must end in the same state (else a
 warning is printed). After every chunk the same compiled model is stepped by
 bare ``mj_step`` for as many steps, from a copy of the match's state, so that a change of machine
 speed hits the match and its floor alike. What is played is followed by what the Zenoh service
@@ -29,8 +30,7 @@ from sim.config import check_count, check_range
 _CHUNK = 0.25  # Sim time per chunk [s].
 _KINDS = ("plain", "timed", "ticks")
 """The ways each chunk is played, from the same state: as ``spikeball run`` plays
-(`Match.advance`), the same with every stage timed, and tick by tick as the Zenoh service plays at
-real time (the tick times)."""
+(`Match.advance`), the same with every stage timed, and tick by tick (the tick times)."""
 _PIECE = 50  # Ticks per `Match.advance` call, as `spikeball run` plays (publishing follows each).
 
 
