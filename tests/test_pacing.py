@@ -11,12 +11,14 @@ from server.pacing import Pacer
 class _Clock:
     def __init__(self) -> None:
         self.t = 100.0
+        self.sleeps: list[float] = []
 
     def __call__(self) -> float:
         return self.t
 
     def sleep(self, dt: float) -> None:
         assert dt >= 0
+        self.sleeps.append(dt)
         self.t += dt
 
 
@@ -30,13 +32,8 @@ def test_pacer_holds_the_requested_realtime_factor():
 
 def test_pacer_sleeps_once_per_few_ticks_and_still_holds_real_time():
     clock = _Clock()
-    sleeps: list[float] = []
-
-    def sleep(dt: float) -> None:
-        sleeps.append(dt)
-        clock.sleep(dt)
-
-    pacer = Pacer(clock=clock, sleep=sleep)
+    pacer = Pacer(clock=clock, sleep=clock.sleep)
+    sleeps = clock.sleeps
     for k in range(1001):  # 1 ms ticks that take no wall time, at real time.
         pacer.update(k * 0.001, 1.0)
     assert clock.t - 100.0 == pytest.approx(1.0, abs=0.002)  # Behind by less than 2 ms.
@@ -46,13 +43,8 @@ def test_pacer_sleeps_once_per_few_ticks_and_still_holds_real_time():
 
 def test_pacer_with_a_lead_sleeps_once_per_state_period_and_wakes_when_a_state_is_due():
     clock = _Clock()
-    sleeps: list[float] = []
-
-    def sleep(dt: float) -> None:
-        sleeps.append(dt)
-        clock.sleep(dt)
-
-    pacer = Pacer(clock=clock, sleep=sleep)
+    pacer = Pacer(clock=clock, sleep=clock.sleep)
+    sleeps = clock.sleeps
     period, due, sent = 1 / 60, 100.0, []
     for k in range(1001):  # 1 ms ticks that take no wall time, at real time, as MatchService.
         pacer.update(k * 0.001, 1.0, min_sleep=period, wake_in=due - clock.t)
