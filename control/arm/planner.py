@@ -187,7 +187,8 @@ class ArmPlanner:
         # A profile's peak speed is at least its mean (`compute_ramp_profile`'s cruise speed makes
         # the mean a weighted mean of the start, cruise and contact speeds): a joint whose mean
         # speed is over budget makes the pose too fast whatever the contact velocity.
-        mean = np.abs(q_hit - q0) / (lead * self._speed)
+        travel = q_hit - q0
+        mean = np.abs(travel) / (lead * self._speed)
         j = int(np.argmax(mean))
         if mean[j] > 1.0 + 1e-9:
             need, limit = mean[j] * self._speed[j], self._speed[j]
@@ -196,7 +197,7 @@ class ArmPlanner:
                 f"{limit:.2f} rad/s in {lead:.2f} s"
             )
         candidates = compute_contact_velocities(
-            self.kin, robot, q_hit, side * normal, speed * normal, (q_hit - q0) / lead,
+            self.kin, robot, q_hit, side * normal, speed * normal, travel / lead,
             max_tilt_rate=self.cfg.max_tilt_rate, max_residual=self.cfg.max_vel_residual,
         )  # fmt: skip
         if not candidates:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from server.bench.physics import time_bare_steps
 from sim.config import check_count, check_range
 
 _CHUNK = 0.25  # Sim time per chunk [s].
@@ -79,11 +80,7 @@ class _Publisher:
 def _bare_seconds(model, scratch, source, steps: int) -> float:
     """Wall time of `steps` bare ``mj_step`` calls on `scratch`, started from a copy of `source`."""
     mujoco.mj_copyData(scratch, model, source)
-    step = mujoco.mj_step
-    start = time.perf_counter()
-    for _ in range(steps):
-        step(model, scratch)
-    return time.perf_counter() - start
+    return time_bare_steps(model, scratch, steps)
 
 
 def _play_chunk(kind: str, match, n: int, publisher, timer, ticks: list, wall: dict) -> int:

@@ -36,8 +36,8 @@ class BenchPhysics:
         check_count("processes", self.processes, 1, 64)
 
 
-def _bare_seconds(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
-    """Wall time of `steps` bare ``mj_step`` calls [s]."""
+def time_bare_steps(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
+    """Wall time of `steps` bare ``mj_step`` calls on `data` [s] (every bench's floor)."""
     step = mujoco.mj_step
     start = time.perf_counter()
     for _ in range(steps):
@@ -52,11 +52,11 @@ def _bare_rate(steps: int, start=None, out=None) -> float:
 
     physics = Physics()
     physics.set_ball((0.0, 0.0, 1.0))
-    _bare_seconds(physics.model, physics.data, min(steps, 1000))  # Warm up.
+    time_bare_steps(physics.model, physics.data, min(steps, 1000))  # Warm up.
     physics.reset()
     if start is not None:
         start.wait()
-    rate = steps / _bare_seconds(physics.model, physics.data, steps)
+    rate = steps / time_bare_steps(physics.model, physics.data, steps)
     if out is not None:
         out.put(rate)
     return rate
@@ -107,7 +107,7 @@ def run_bench_physics(cmd: BenchPhysics) -> int:
             physics.step(1, control=pd.compute)
         loop_rates.append(cmd.steps / (time.perf_counter() - start))
         physics.reset()
-        bare_rates.append(cmd.steps / _bare_seconds(physics.model, physics.data, cmd.steps))
+        bare_rates.append(cmd.steps / time_bare_steps(physics.model, physics.data, cmd.steps))
     loop = statistics.median(loop_rates)
     bare = statistics.median(bare_rates)
     dt = physics.model.opt.timestep
