@@ -104,6 +104,7 @@ class Strategy:
     def restore(self, state: StrategyState) -> None:
         self.state = state
         self._pending = None
+        self.touch.planner.forget()  # Replayed from here, planning costs what it cost the first time.
 
     @property
     def busy(self) -> bool:

@@ -344,3 +344,31 @@ def test_inverse_kinematics_gives_up_a_seed_that_does_not_converge_and_lets_othe
     assert pos_err[0] < cfg.pos_tolerance and pos_err[1] > 1.0
     # The far row stopped at the tenth iteration; the near one converged and settled before it.
     assert len(calls) <= 2 * cfg.give_up
+
+
+def _same_plan(a, b) -> bool:
+    return (
+        isinstance(a, JointPlan)
+        and isinstance(b, JointPlan)
+        and (a.t_start, a.t_hit, a.t_end) == (b.t_start, b.t_hit, b.t_end)
+        and np.array_equal(a.knots, b.knots)
+        and np.array_equal(a.coeffs, b.coeffs)
+    )
+
+
+def test_strike_asked_again_is_answered_from_memory_with_the_plan_computed_anew(setup):
+    _, kin, _ = setup
+    planner = ArmPlanner(kin)
+    s = _strike(kin)
+    first = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    hits = planner._poses.hits, planner._strikes.hits
+    again = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert (planner._poses.hits, planner._strikes.hits) == (hits[0] + 1, hits[1] + 1)
+    fresh = ArmPlanner(kin).plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert _same_plan(first, again) and _same_plan(again, fresh)
+    # Another contact time is another question: computed, not remembered.
+    later = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **{**s, "t_hit": 0.6})
+    assert planner._strikes.hits == hits[1] + 1 and later.t_hit == 0.6
+    planner.forget()
+    planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert planner._strikes.hits == hits[1] + 1

@@ -27,7 +27,8 @@ steps:
 from __future__ import annotations
 
 import math
-from collections.abc import Generator
+from collections import OrderedDict
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -48,6 +49,9 @@ from control.kinematics import NQ, ArenaKinematics
 from sim.constants import check_robot
 
 T = TypeVar("T")
+
+_MEMO_SIZE = 32
+"""Results the planner keeps per computation, keyed by their exact inputs (the latest ones)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -73,6 +77,40 @@ def _scalar(name: str, value) -> float:
     return float(value)
 
 
+def _key(*parts) -> tuple:
+    """A memo key of `parts`: arrays by their bytes (their values exactly), the rest as they are."""
+    return tuple(p.tobytes() if isinstance(p, np.ndarray) else p for p in parts)
+
+
+class _Memo:
+    """The latest `_MEMO_SIZE` results of a pure computation, by the exact inputs' key.
+
+    A strike's tries often ask the same question again (the same contact from the same arm
+    state): the answer is then the one computed before, bit for bit.
+    """
+
+    def __init__(self) -> None:
+        self._results: OrderedDict[tuple, object] = OrderedDict()
+        self.hits = 0
+        """Answers given from the memo."""
+
+    def get(self, key: tuple, compute: Callable[..., T], *args) -> T:
+        """The result for `key`: ``compute(*args)`` when it is not held."""
+        results = self._results
+        if key in results:
+            results.move_to_end(key)
+            self.hits += 1
+            return results[key]  # type: ignore[return-value]
+        value = results[key] = compute(*args)
+        if len(results) > _MEMO_SIZE:
+            results.popitem(last=False)
+        return value
+
+    def clear(self) -> None:
+        """Hold nothing."""
+        self._results.clear()
+
+
 def run_to_end(steps: Generator[None, None, T]) -> T:
     """Run a step-by-step computation (a generator that yields ``None``) to its return value."""
     while True:
@@ -93,6 +131,12 @@ class ArmPlanner:
         self._speed = kin.speed_limits * cfg.speed_margin
         self._acc = np.asarray(cfg.acc_limits, dtype=float)
         self._w_inv = kin.speed_limits**2
+        self._poses, self._strikes = _Memo(), _Memo()
+
+    def forget(self) -> None:
+        """Drop the remembered results (they are exact, so this changes no plan, only its cost)."""
+        self._poses.clear()
+        self._strikes.clear()
 
     # --- inverse kinematics ------------------------------------------------------------------
     def compute_ik(self, robot: int, face_pos, normal, q_seed) -> tuple[np.ndarray, float]:
@@ -165,7 +209,9 @@ class ArmPlanner:
             return PlanFailure(
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
-        poses = compute_strike_poses(kin, robot, face_pos, normal, q0, cfg=cfg)
+        poses = self._poses.get(
+            _key(robot, face_pos, normal, q0), self._compute_poses, robot, face_pos, normal, q0
+        )
         poses = [p for p in poses if p.converged]
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
@@ -173,14 +219,16 @@ class ArmPlanner:
         for pose in poses[: cfg.max_candidates]:
             yield None
             q_hit, side = pose.q, pose.side
-            result = self._strike_from_pose(
-                robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready
-            )
+            args = (robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready)
+            result = self._strikes.get(_key(*args), self._strike_from_pose, *args)
             if isinstance(result, JointPlan):
                 return result
             failure = failure or result
         assert failure is not None
         return failure
+
+    def _compute_poses(self, robot, face_pos, normal, q0):
+        return compute_strike_poses(self.kin, robot, face_pos, normal, q0, cfg=self.cfg)
 
     def _strike_from_pose(self, robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready):
         lead = t_hit - now
