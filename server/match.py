@@ -128,9 +128,9 @@ class Match:
         Ticks in which nothing but physics can happen are stepped together, in one call of
         `Physics.step` that stops at the first contact event: no command, keyframe, toss,
         planning step or referee deadline falls in them, gravity is on (else every tick checks
-        for a dead ball) and there is no publish hook; a stretch ends with the next control step.
-        The tick that ends a stretch with an event, a blow-up or a controller failure goes on as
-        `tick` would go on after its physics.
+        for a dead ball) and there is no publish hook. The tick that ends a stretch with an
+        event, a blow-up or a controller failure (the stretch ends at the control step that
+        failed) goes on as `tick` would go on after its physics.
         """
         out: list[Event] = []
         done = 0
@@ -153,15 +153,23 @@ class Match:
         return out
 
     def _step_physics(self, n: int, *, until_event: bool) -> StepResult:
-        """`n` substeps with the arm driver at its rate; a controller that raises voids the rally
-        like a blow-up (the ticks are then counted as taken: a stretch's control runs at its
-        last substep)."""
+        """`n` substeps with the arm driver at its rate, ending at a control step that failed;
+        anything raised on the way voids the rally like a blow-up (the substeps taken until
+        then counted by the time)."""
+        start = self.physics.time
         try:
             return self.physics.step(n, control=self.driver.compute_torques,
-                                     period=self.driver.rate.period, until_event=until_event)  # fmt: skip
+                                     period=self.driver.rate.period, until_event=until_event,
+                                     halt=self._control_failed)  # fmt: skip
         except Exception as exc:
-            log.exception("control step failed")
-            return StepResult(events=(), substeps=n, diverged=f"control failed: {exc}")
+            log.exception("physics step failed")
+            dt = self.physics.model.opt.timestep
+            taken = min(n, max(1, round((self.physics.time - start) / dt)))
+            return StepResult(events=(), substeps=taken, diverged=f"control failed: {exc}")
+
+    def _control_failed(self) -> bool:
+        """Whether the control step just taken failed (a stretch of ticks ends with it)."""
+        return self.driver.fault is not None
 
     def count_ticks_before(self, end: float, *, at_most: int) -> int:
         """At least 1 and at most `at_most` ticks that all start before sim time `end` [s] (one
@@ -185,8 +193,7 @@ class Match:
             now=self.physics.time, timestep=self.physics.model.opt.timestep,
             starts=(self.history.next_due,
                     self.next_serve - 1e-9 if ref.phase is Phase.DEAD_BALL else math.inf),
-            ends=(compute_time_limit(ref),), control_period=self.driver.rate.period,
-            commands=self.timeline.quiet_ticks(self.tick_count),
+            ends=(compute_time_limit(ref),), commands=self.timeline.quiet_ticks(self.tick_count),
         )  # fmt: skip
 
     def _start_tick(self, out: list[Event]) -> bool:

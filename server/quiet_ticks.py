@@ -1,10 +1,9 @@
 """Quiet ticks: the coming ticks of a match in which nothing but physics can happen.
 
 `server.match.Match.advance` steps such ticks in one call of `sim.Physics.step` (stopping at the
-first contact event), so their count must leave out every tick in which something else could
-happen: a command, a keyframe, a toss (checked when a tick starts), a referee clock running out
-(checked when it ends), and a control step but as the last tick (a controller failure is reported
-after the tick of its step).
+first contact event or a control step that failed), so their count must leave out every tick in
+which something else could happen: a command, a keyframe, a toss (checked when a tick starts) and
+a referee clock running out (checked when it ends).
 """
 
 from __future__ import annotations
@@ -22,7 +21,6 @@ def compute_quiet_ticks(
     timestep: float,
     starts: Iterable[float],
     ends: Iterable[float],
-    control_period: int,
     commands: int,
 ) -> int:
     """How many ticks of one `timestep` [s] from sim time `now` [s] on are quiet (0 or more).
@@ -34,12 +32,12 @@ def compute_quiet_ticks(
             quiet ticks all start before them [s].
         ends: Times after which something happens at a tick's end (a referee clock runs out);
             quiet ticks all end at or before them [s].
-        control_period: Steps between two control steps; a control step ends the stretch.
         commands: Ticks from the first one until a command is applied.
     """
     horizon = min((*starts, *(t - timestep for t in ends)), default=math.inf)
+    if horizon == -math.inf:  # Due already (a first keyframe).
+        return 0
     count = commands
-    if math.isfinite(horizon):
+    if horizon < math.inf:
         count = min(count, math.floor((horizon - now - _MARGIN) / timestep))
-    index = round(now / timestep)  # The first tick's step index: control steps are multiples.
-    return max(0, min(count, (-index) % control_period + 1))
+    return max(0, count)

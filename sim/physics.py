@@ -240,6 +240,7 @@ class Physics:
         *,
         period: int = 1,
         until_event: bool = False,
+        halt: Callable[[], bool] | None = None,
     ) -> StepResult:
         """Advance `n` substeps; never raises on a physics blow-up.
 
@@ -259,6 +260,8 @@ class Physics:
             period: The control's period in substeps (a controller slower than the physics).
             until_event: Stop after the first substep that produced contact events (so that
                 the caller can act on them at once: `StepResult.substeps` says how many ran).
+            halt: Called after each substep that ran `control`; ``True`` ends the call there
+                (a controller that failed, for instance).
         """
         m, d = self.model, self.data
         warnings = self._warnings[_BAD]  # A view: the counters of MuJoCo's bad-state warnings.
@@ -269,6 +272,7 @@ class Physics:
         step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
         qpos, qvel, vel, max_sq = self._qpos, self._qvel, self._ball_lin_vel, self._max_speed_sq
         index = round(d.time * self._steps_per_s)  # The substep's index (its time / timestep).
+        halted = False
         for k in range(n):
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
             if control is None or (index + k) % period:
@@ -280,6 +284,7 @@ class Physics:
                 else:
                     ctrl[...] = control()
                 step2(m, d)
+                halted = halt is not None and halt()  # The checks below still come first.
             update(d, events, t)
             if warnings.tobytes() != before:
                 return _diverged(events, k, "MuJoCo reported NaN or unstable state")
@@ -290,6 +295,8 @@ class Physics:
                 if speed > self.cfg.max_ball_speed:
                     return _diverged(events, k, f"ball speed {speed:.1f} m/s")
             if until_event and events:  # The first substep with events (none before it).
+                return StepResult(events=tuple(events), substeps=k + 1)
+            if halted:
                 return StepResult(events=tuple(events), substeps=k + 1)
         if events:
             return StepResult(events=tuple(events), substeps=n)

@@ -7,6 +7,8 @@ events, commands, keyframes and a seek, a physics blow-up.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -71,18 +73,44 @@ def test_advance_voids_a_rally_at_the_tick_where_the_ball_blows_up():
     assert _same_state(one, many)
 
 
-def test_quiet_ticks_end_before_every_deadline_and_with_the_next_control_step():
+def test_quiet_ticks_end_before_every_deadline():
     from server.quiet_ticks import compute_quiet_ticks
 
     def quiet(now, starts=(), ends=(), commands=10**9):
         return compute_quiet_ticks(now=now, timestep=0.001, starts=starts, ends=ends,
-                                   control_period=10, commands=commands)  # fmt: skip
+                                   commands=commands)  # fmt: skip
 
-    assert quiet(1.001) == 10  # Steps 1001-1010: the control step 1010 is the last.
-    assert quiet(1.000) == 1 and quiet(1.009) == 2
+    assert quiet(1.001) == 10**9 and quiet(1.001, commands=25) == 25  # Control steps included.
     assert quiet(1.001, starts=(1.005,)) == 3  # Ticks starting at 1.001-1.003 (conservative).
     assert quiet(1.001, ends=(1.005,)) == 2  # Ticks ending at 1.002 and 1.003.
     assert quiet(1.001, commands=0) == 0 and quiet(1.001, starts=(0.5,)) == 0
+    assert quiet(1.001, starts=(-math.inf,)) == 0  # A first keyframe, due at once.
+
+
+def test_advance_voids_a_rally_at_the_control_step_whose_controller_fails_as_tick_by_tick():
+    one, many = Match(MatchConfig(seed=1)), Match(MatchConfig(seed=1))
+    got = {}
+    for match, play in ((one, _tick), (many, _advance)):
+        events = play(match, 2500)
+        osc, update = match.driver.osc, match.driver.osc.update_from_physics
+        failed = []
+
+        def failing(physics, targets, update=update, failed=failed):
+            if physics.time > 2.5355 and not failed:  # Inside a stretch, 3 control steps on.
+                failed.append(physics.time)
+                raise RuntimeError("injected controller failure")
+            return update(physics, targets)
+
+        osc.update_from_physics = failing
+        events += play(match, 100)
+        osc.update_from_physics = update
+        events += play(match, 400)
+        got[play] = events
+    voided = [e for e in got[_tick] if e["type"] == "rally_voided"]
+    assert len(voided) == 1 and voided[0]["time"] == pytest.approx(2.541)
+    assert "injected controller failure" in voided[0]["reason"]
+    assert got[_advance] == got[_tick]
+    assert _same_state(one, many)
 
 
 def test_advance_that_stops_when_planning_leaves_each_planning_step_to_the_next_call():
