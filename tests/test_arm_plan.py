@@ -372,3 +372,21 @@ def test_strike_asked_again_is_answered_from_memory_with_the_plan_computed_anew(
     planner.forget()
     planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
     assert planner._strikes.hits == hits[1] + 1
+
+
+def test_strike_asked_again_after_gravity_changed_is_planned_for_the_new_gravity():
+    physics = Physics()
+    kin = ArenaKinematics(physics.model, physics.cfg)
+    planner, s = ArmPlanner(kin), _strike(kin)
+    kin.update_gravity(True)
+    with_gravity = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    kin.update_gravity(False)
+    hits = planner._strikes.hits
+    without = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert planner._strikes.hits == hits  # Not the plan checked against gravity's torques.
+    assert _same_plan(
+        without, ArmPlanner(kin).plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    )
+    kin.update_gravity(True)
+    assert _same_plan(with_gravity, planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s))
+    assert planner._strikes.hits == hits + 1

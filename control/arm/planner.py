@@ -220,7 +220,9 @@ class ArmPlanner:
             yield None
             q_hit, side = pose.q, pose.side
             args = (robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready)
-            result = self._strikes.get(_key(*args), self._strike_from_pose, *args)
+            # The torque check depends on the gravity the kinematics has now, too.
+            gravity = float(kin.arm_models[robot].gravity.linear[2])
+            result = self._strikes.get(_key(gravity, *args), self._strike_from_pose, *args)
             if isinstance(result, JointPlan):
                 return result
             failure = failure or result
@@ -228,7 +230,10 @@ class ArmPlanner:
         return failure
 
     def _compute_poses(self, robot, face_pos, normal, q0):
-        return compute_strike_poses(self.kin, robot, face_pos, normal, q0, cfg=self.cfg)
+        poses = compute_strike_poses(self.kin, robot, face_pos, normal, q0, cfg=self.cfg)
+        for pose in poses:  # Remembered: no caller may change them.
+            pose.q.flags.writeable = False
+        return poses
 
     def _strike_from_pose(self, robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready):
         lead = t_hit - now
