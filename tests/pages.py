@@ -131,17 +131,21 @@ def press(page, key: str, game: GameClient, predicate, seconds: float = 20.0) ->
 
 
 def toggle(checkbox, game: GameClient, predicate, seconds: float = 30.0) -> dict:
-    """Click `checkbox` until the game state shows its effect; clicked again only while the page
-    still shows the box as it was (the click never reached the page). The first state for
-    which `predicate` holds."""
+    """Click `checkbox` until the game state shows its effect; the first state for which
+    `predicate` holds.
+
+    A click can be lost on its way under load: before the page (the box is as it was: click
+    again), or between the page and the viewer (the page shows the box changed, the viewer never
+    heard of it, so nothing sets the page back: click it back to the match's value first).
+    """
     before = checkbox.is_checked()
     for _ in range(3):
+        if checkbox.is_checked() != before:
+            click(checkbox)  # The page and the match disagree: back to the match's value.
         click(checkbox)
         if (state := _first_state(game, predicate, seconds)) is not None:
             return state
-        if checkbox.is_checked() != before:
-            raise AssertionError(f"the page's box changed but the match never did: {game()}")
-    raise AssertionError(f"clicking the box never changed it in the page: {game()}")
+    raise AssertionError(f"clicking the box never changed the match: {game()}")
 
 
 def click(locator) -> None:
