@@ -216,13 +216,15 @@ class ArmPlanner:
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
+        shared = _key(robot, q0, dq0, now, t_hit, normal, speed, ready)  # Every pose's strike.
         for pose in poses[: cfg.max_candidates]:
             yield None
             q_hit, side = pose.q, pose.side
+            # The torque check depends on the gravity the kinematics has now (read after the
+            # yield: a switch may come between two steps), too.
+            key = (float(kin.arm_models[robot].gravity.linear[2]), *shared, q_hit.tobytes(), side)
             args = (robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready)
-            # The torque check depends on the gravity the kinematics has now, too.
-            gravity = float(kin.arm_models[robot].gravity.linear[2])
-            result = self._strikes.get(_key(gravity, *args), self._strike_from_pose, *args)
+            result = self._strikes.get(key, self._strike_from_pose, *args)
             if isinstance(result, JointPlan):
                 return result
             failure = failure or result
