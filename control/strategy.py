@@ -30,7 +30,7 @@ from sim.constants import other_team, partner, team_robots
 from sim.contacts import ContactEvent
 from sim.events import AttemptEvent, Intent
 from sim.params import MatchParams
-from sim.physics import Observation
+from sim.physics_records import Observation
 from sim.referee_state import Phase, RefereeState
 
 _SPIKE, _PASS, _SERVE = Intent.SPIKE, Intent.PASS, Intent.SERVE

@@ -30,7 +30,7 @@ from sim.arena import NET_SURFACE, paddle_geom_name
 from sim.constants import opponents, partner
 from sim.events import Aim, Intent
 from sim.params import MatchParams
-from sim.physics import Observation
+from sim.physics_records import Observation
 
 _SPIKE, _PASS, _SERVE = Intent.SPIKE, Intent.PASS, Intent.SERVE
 

@@ -25,7 +25,7 @@ from sim.dead_ball import build_play_area
 from sim.events import AttemptEvent, Event, ParamChangeEvent, RallyVoidedEvent
 from sim.history import History, Keyframe
 from sim.params import compute_param_change
-from sim.physics import PhysicsSnapshot, StepResult
+from sim.physics_records import PhysicsSnapshot, StepResult
 from sim.referee import (
     begin_serve,
     build_referee,

@@ -11,7 +11,7 @@ from server.attempts import OpenAttempt
 from sim import ArenaConfig
 from sim.config import check_count
 from sim.params import MatchParams
-from sim.physics import PhysicsSnapshot
+from sim.physics_records import PhysicsSnapshot
 from sim.referee_state import RefereeConfig, RefereeState
 
 

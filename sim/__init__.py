@@ -13,5 +13,5 @@ from sim.constants import Team as Team
 from sim.contacts import ContactEvent as ContactEvent
 from sim.contacts import ContactKind as ContactKind
 from sim.physics import Physics as Physics
-from sim.physics import PhysicsSnapshot as PhysicsSnapshot
-from sim.physics import StepResult as StepResult
+from sim.physics_records import PhysicsSnapshot as PhysicsSnapshot
+from sim.physics_records import StepResult as StepResult

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -13,6 +12,7 @@ from sim.arena import BALL, READY_KEY, build_mj_model
 from sim.config import ArenaConfig
 from sim.constants import ARM_JOINTS, NUM_ROBOTS, check_robot, robot_prefix
 from sim.contacts import ContactEvent, ContactTracker
+from sim.physics_records import Observation, PhysicsSnapshot, StepResult, compute_diverged
 from sim.servos import JointServos, block_view
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -32,63 +32,6 @@ def is_all_finite(values: np.ndarray) -> bool:
     squares of huge finite values overflow it) are the entries checked one by one.
     """
     return math.isfinite(values.dot(values)) or bool(np.isfinite(values).all())
-
-
-@dataclass(frozen=True, kw_only=True)
-class StepResult:
-    """What happened during one call of `Physics.step`."""
-
-    events: tuple[ContactEvent, ...]
-    """Ball contact events of every substep, in time order."""
-    substeps: int
-    """Substeps actually taken (fewer than asked when the physics diverged)."""
-    diverged: str | None = None
-    """Why the physics is invalid (NaN, blow-up), or ``None`` when all is well."""
-
-
-def _diverged(events: list[ContactEvent], k: int, why: str) -> StepResult:
-    """The result of a call that stopped at its substep `k` because the state went bad."""
-    return StepResult(events=tuple(events), substeps=k + 1, diverged=why)
-
-
-@dataclass(frozen=True, kw_only=True)
-class PhysicsSnapshot:
-    """A full copy of the simulation state; `Physics.restore` makes it current again."""
-
-    state: np.ndarray
-    """MuJoCo integration state (``mjSTATE_INTEGRATION``: time, qpos, qvel, act, warm start, ctrl, ...)."""
-    gravity_on: bool
-    """Whether gravity was on."""
-    active_contacts: frozenset[tuple[int, int]]
-    """The ball's contacts at the snapshot, so events continue seamlessly after a restore."""
-
-    @property
-    def time(self) -> float:
-        """Simulation time of the snapshot [s]."""
-        return float(self.state[0])
-
-    @property
-    def nbytes(self) -> int:
-        """Memory held by the snapshot [bytes]."""
-        return int(self.state.nbytes)
-
-
-@dataclass(frozen=True, kw_only=True)
-class Observation:
-    """What the robots' decisions may know of the world at one instant (copied arrays)."""
-
-    time: float
-    """Simulation time [s]."""
-    ball_pos: np.ndarray
-    """Ball centre, world frame, shape (3,) [m]."""
-    ball_vel: np.ndarray
-    """Ball linear velocity, shape (3,) [m/s]."""
-    ball_angvel: np.ndarray
-    """Ball angular velocity, shape (3,) [rad/s]."""
-    arm_q: np.ndarray
-    """Joint positions of the four arms, shape (4, 7) [rad]."""
-    arm_dq: np.ndarray
-    """Joint speeds of the four arms, shape (4, 7) [rad/s]."""
 
 
 class Physics:
@@ -133,6 +76,9 @@ class Physics:
         self._ball_lin_vel, self._ball_ang_vel = d.qvel[v : v + 3], d.qvel[v + 3 : v + 6]
         self._max_speed_sq = (0.999 * self.cfg.max_ball_speed) ** 2
         self._steps_per_s = 1.0 / self.model.opt.timestep
+        self._run_state = np.empty(self._state_size)  # Scratch of `_step_untouched`.
+        self._run_warnings = np.empty_like(d.warning.number)
+        self._run_lastinfo = np.empty_like(d.warning.lastinfo)
         self._quiet: dict[int, StepResult] = {}  # The (immutable) result of n eventless substeps.
         self.reset()
 
@@ -246,7 +192,8 @@ class Physics:
 
         After every substep the state is checked (MuJoCo's bad-state warnings, non-finite
         positions or speeds, a ball over `ArenaConfig.max_ball_speed`): the first bad one ends
-        the call, its result `diverged`.
+        the call, its result `diverged`. A run of substeps without control in which the ball
+        touches nothing is taken in one MuJoCo call (`_step_untouched`), the same bit for bit.
 
         Args:
             n: Substeps to take.
@@ -273,9 +220,19 @@ class Physics:
         qpos, qvel, vel, max_sq = self._qpos, self._qvel, self._ball_lin_vel, self._max_speed_sq
         index = round(d.time * self._steps_per_s)  # The substep's index (its time / timestep).
         halted = False
-        for k in range(n):
+        tracker = self._tracker
+        k = solo = 0  # Before substep `solo`, no run is stepped in one call (one just failed).
+        while k < n:
+            plain = control is None or (index + k) % period
+            if plain and k >= solo and not tracker.active:
+                quiet = n - k if control is None else min(n - k, period - (index + k) % period)
+                if quiet > 1:
+                    if self._step_untouched(quiet):
+                        k += quiet
+                        continue
+                    solo = k + quiet
             t = d.time  # Contacts and poses after the step are those of the state at `t`.
-            if control is None or (index + k) % period:
+            if plain or control is None:
                 step(m, d)
             else:
                 step1(m, d)
@@ -287,20 +244,57 @@ class Physics:
                 halted = halt is not None and halt()  # The checks below still come first.
             update(d, events, t)
             if warnings.tobytes() != before:
-                return _diverged(events, k, "MuJoCo reported NaN or unstable state")
+                return compute_diverged(events, k, "MuJoCo reported NaN or unstable state")
             if not (is_all_finite(qpos) and is_all_finite(qvel)):
-                return _diverged(events, k, "non-finite state")
+                return compute_diverged(events, k, "non-finite state")
             if vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
                 speed = float(np.linalg.norm(vel))
                 if speed > self.cfg.max_ball_speed:
-                    return _diverged(events, k, f"ball speed {speed:.1f} m/s")
+                    return compute_diverged(events, k, f"ball speed {speed:.1f} m/s")
+            k += 1
             if until_event and events:  # The first substep with events (none before it).
-                return StepResult(events=tuple(events), substeps=k + 1)
+                return StepResult(events=tuple(events), substeps=k)
             if halted:
-                return StepResult(events=tuple(events), substeps=k + 1)
+                return StepResult(events=tuple(events), substeps=k)
         if events:
             return StepResult(events=tuple(events), substeps=n)
         return self._quiet.get(n) or self._quiet.setdefault(n, StepResult(events=(), substeps=n))
+
+    def _step_untouched(self, n: int) -> bool:
+        """Take `n` substeps without control in one MuJoCo call, when that changes nothing.
+
+        The call counts as taken when no substep found any contact (MuJoCo's ``maxuse_con``, the
+        largest contact count since it was zeroed, stays 0), no bad-state warning was issued,
+        the state is finite and the ball is below `ArenaConfig.max_ball_speed` at both ends (in
+        free flight under gravity alone, its speed squared is convex in time: the ends bound
+        it). The per-substep checks of `step` would then have found nothing either, with the
+        ball out of contact before and after: no events. Otherwise the state before the call
+        (warning counters included) is put back and ``False`` returned, and `step` takes these
+        substeps one by one. ``mj_step`` with ``nstep`` runs the same steps in C, so either way
+        the result is the same bit for bit.
+        """
+        m, d, vel = self.model, self.data, self._ball_lin_vel
+        if vel.dot(vel) > self._max_speed_sq:
+            return False
+        state, warnings, lastinfo = self._run_state, self._warnings, d.warning.lastinfo
+        mujoco.mj_getState(m, d, state, _STATE)
+        np.copyto(self._run_warnings, warnings)
+        np.copyto(self._run_lastinfo, lastinfo)
+        peak, d.maxuse_con = d.maxuse_con, 0
+        mujoco.mj_step(m, d, n)
+        touched, d.maxuse_con = d.maxuse_con, max(peak, d.maxuse_con)
+        if (
+            not touched
+            and np.array_equal(warnings, self._run_warnings)
+            and is_all_finite(self._qpos)
+            and is_all_finite(self._qvel)
+            and vel.dot(vel) <= self._max_speed_sq
+        ):
+            return True
+        mujoco.mj_setState(m, d, state, _STATE)
+        np.copyto(warnings, self._run_warnings)
+        np.copyto(lastinfo, self._run_lastinfo)
+        return False
 
     # --- snapshots ---------------------------------------------------------------------------
     def snapshot(self) -> PhysicsSnapshot:

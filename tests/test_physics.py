@@ -19,6 +19,51 @@ def _run(physics: Physics, pd: JointPD, steps: int, period: int = 1):
     return np.array(states), events
 
 
+def _spy_on_runs(physics: Physics) -> list[bool]:
+    """Record whether each run of control-free substeps was kept as one MuJoCo call."""
+    outcomes: list[bool] = []
+    run = physics._step_untouched
+
+    def spy(n: int) -> bool:
+        outcomes.append(run(n))
+        return outcomes[-1]
+
+    physics._step_untouched = spy  # type: ignore[method-assign]
+    return outcomes
+
+
+def test_many_substeps_in_one_call_equal_one_at_a_time_through_contacts(physics):
+    pd = JointPD(physics)
+    pd.target[:, 0] += 0.4
+    physics.set_ball((0.05, 0.0, 0.8), vel=(0.3, 0.2, 0.0))  # Bounces on the net.
+    snap = physics.snapshot()
+    one_by_one, solo_events = _run(physics, pd, 900, period=10)
+    physics.restore(snap)
+    outcomes = _spy_on_runs(physics)
+    states, events = [], []
+    for _ in range(30):
+        result = physics.step(30, control=pd.compute, period=10)
+        assert result.diverged is None and result.substeps == 30
+        events.extend(result.events)
+        states.append(np.concatenate([physics.data.qpos, physics.data.qvel]))
+    assert solo_events and events == solo_events
+    assert np.array_equal(np.array(states), one_by_one[29::30])
+    assert True in outcomes and False in outcomes  # Runs kept, and runs with a contact put back.
+
+
+def test_blow_up_inside_a_run_is_reported_at_its_substep_as_one_at_a_time(physics):
+    physics.data.qvel[physics.dof_idx[1, 2]] = 1e3  # Diverges a few substeps later.
+    snap = physics.snapshot()
+    taken = next(k for k in range(1, 21) if physics.step(1).diverged)
+    solo_state = np.concatenate([physics.data.qpos, physics.data.qvel])
+    physics.restore(snap)
+    outcomes = _spy_on_runs(physics)
+    result = physics.step(20)
+    assert result.diverged is not None and 1 < result.substeps == taken < 20
+    assert outcomes == [False]
+    assert np.array_equal(np.concatenate([physics.data.qpos, physics.data.qvel]), solo_state)
+
+
 def test_restore_then_same_controls_reproduce_the_trajectory_bit_for_bit(physics):
     pd = JointPD(physics)
     pd.target[:, 0] += 0.4  # The arms swing, so the state is far from a rest point.
