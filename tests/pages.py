@@ -134,14 +134,14 @@ def toggle(checkbox, game: GameClient, predicate, seconds: float = 30.0) -> dict
     """Click `checkbox` until the game state shows its effect; the first state for which
     `predicate` holds.
 
-    A click can be lost on its way under load: before the page (the box is as it was: click
-    again), or between the page and the viewer (the page shows the box changed, the viewer never
-    heard of it, so nothing sets the page back: click it back to the match's value first).
+    A click can be lost on its way under load, before the page: the box is as it was, so it is
+    clicked again. A page that shows the box changed while the match never changed is the
+    panel's fault (the viewer corrects every page to the match's state), and fails.
     """
     before = checkbox.is_checked()
     for _ in range(3):
         if checkbox.is_checked() != before:
-            click(checkbox)  # The page and the match disagree: back to the match's value.
+            raise AssertionError(f"the page shows the box changed, the match never did: {game()}")
         click(checkbox)
         if (state := _first_state(game, predicate, seconds)) is not None:
             return state

@@ -1,17 +1,20 @@
 """The panel's controls send what a browser set, even when the panel shows the match's older
-state before the command goes out (on a real viser server on loopback)."""
+state before the command goes out, and show the match's state only where no browser's change can
+be half-handled (on a real viser server on loopback)."""
 
 from __future__ import annotations
 
 import asyncio
 import inspect
 import threading
+import time
 
 import pytest
 import viser
 
 from server.viewer.controls import Controls
 from server.wire.session import free_port
+from sim.params import MatchParams
 
 
 class _HeldSteer:
@@ -69,7 +72,7 @@ def test_a_browser_change_is_sent_even_if_the_panel_shows_the_old_state_first(
     server, control, value, expected
 ):
     steer = _HeldSteer()
-    controls = Controls(server.gui, steer, "m")
+    controls = Controls(server.gui, steer, "m", server.get_event_loop())
     handle = getattr(controls, control)
     old = handle.value
     later = _browser_sets(handle, value)
@@ -84,7 +87,37 @@ def test_a_browser_change_is_sent_even_if_the_panel_shows_the_old_state_first(
 def test_a_change_made_by_the_panel_itself_sends_nothing(server):
     steer = _HeldSteer()
     steer.release.set()
-    controls = Controls(server.gui, steer, "m")
+    controls = Controls(server.gui, steer, "m", server.get_event_loop())
     controls.gravity.value = False  # As `sync` does.
     assert not steer.done.wait(0.5)
     assert steer.sent == []
+
+
+def _game(**params) -> dict:
+    """A match's ``game`` state with `params` changed from the defaults."""
+    defaults = MatchParams()
+    values = {k: getattr(defaults, k) for k in MatchParams.__dataclass_fields__} | params
+    return {"score": [0, 0], "running": True, "finished": False, "match_id": "m",
+            "games_won": [0, 0], "game": 1, "time": 1.0, "server": 0, "receiver": 2,
+            "possession": "red", "touches": 0, "params": values, "history": [0.0, 1.0]}  # fmt: skip
+
+
+def test_the_matchs_state_reaches_an_input_only_after_viser_has_handled_a_browsers_change(server):
+    steer = _HeldSteer()
+    steer.release.set()
+    loop = server.get_event_loop()
+    controls = Controls(server.gui, steer, "m", loop)
+    busy, free = threading.Event(), threading.Event()
+    loop.call_soon_threadsafe(lambda: (busy.set(), free.wait(10.0)))
+    assert busy.wait(10.0)  # viser's loop is in the middle of a browser's change...
+    controls.gravity._impl.value = False  # ... stored, its echo to the other browsers not queued.
+    controls.sync(_game(gravity=True, pass_probability=0.3))
+    # Written now, the match's older state would be replaced in viser's queue by that echo, which
+    # skips the browser that made the change: its page would keep showing a value nobody holds.
+    assert controls.gravity.value is False and controls.pass_p.value == 0.6
+    assert controls.board.content.startswith("### red 0 - 0 blue")  # Not an input: shown now.
+    free.set()
+    deadline = time.monotonic() + 10.0
+    while controls.gravity.value is not True and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert controls.gravity.value is True and controls.pass_p.value == 0.3

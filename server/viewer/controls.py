@@ -3,10 +3,18 @@
 Every control that changes the match sends a ``cmd`` query (through `Steer`); what the panel
 shows always comes from the match's ``game`` state, so a change made in another browser or by a
 Zenoh client shows in every browser within a frame.
+
+The inputs a browser can change are written on viser's event loop, never from another thread:
+viser stores a browser's change and queues its echo to the other browsers in one go on that
+loop, and a write from another thread in between would be replaced in viser's message queue by
+that echo, which skips the browser that made the change; that page would then show a value
+that neither the panel nor the match holds, with nothing left to correct it.
 """
 
 from __future__ import annotations
 
+import asyncio
+import threading
 import traceback
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -36,8 +44,13 @@ class Steer(Protocol):
 class Controls:
     """The GUI handles and how they follow the match."""
 
-    def __init__(self, gui: viser.GuiApi, steer: Steer, match_id: str) -> None:
+    def __init__(
+        self, gui: viser.GuiApi, steer: Steer, match_id: str, loop: asyncio.AbstractEventLoop
+    ) -> None:
         self.steer = steer
+        self._loop = loop  # viser's event loop: where the inputs are written (module docstring)
+        self._inputs_lock = threading.Lock()
+        self._inputs_due: dict | None = None  # The latest game state not yet shown in the inputs.
         self._commands = ThreadPoolExecutor(max_workers=1, thread_name_prefix="viewer-commands")
         gui.configure_theme(control_width="medium")
         self.board = gui.add_markdown("**connecting...**")
@@ -117,6 +130,9 @@ class Controls:
 
     def show_matches(self, alive: tuple[str, ...], current: str) -> None:
         """List `alive` matches (and `current`, even while it is away) in the dropdown."""
+        self._loop.call_soon_threadsafe(self._show_matches, alive, current)
+
+    def _show_matches(self, alive: tuple[str, ...], current: str) -> None:
         options = tuple(sorted({*alive, current}))
         if tuple(self.match.options) != options:
             self.match.options = options
@@ -124,7 +140,8 @@ class Controls:
             self.match.value = current
 
     def sync(self, game: dict, *, away: bool = False) -> None:
-        """Show the match's real state in every control."""
+        """Show the match's real state in every control (the inputs soon after, on viser's
+        event loop: see the module docstring)."""
         red, blue = game["score"]
         state = "running" if game["running"] else "over" if game["finished"] else "paused"
         if away:
@@ -142,23 +159,37 @@ class Controls:
         label = "Pause" if game["running"] else "Resume"
         if self.b_pause.label != label:  # Only changes re-render the button.
             self.b_pause.label = label
-        lo, hi = game["history"]
-        if hi > lo and (self.timeline.min, self.timeline.max) != (lo, hi):
-            self.timeline.min, self.timeline.max = lo, hi
-        t = min(max(game["time"], self.timeline.min), self.timeline.max)
-        if self.timeline.value != t:
-            self.timeline.value = t
-        params = game["params"]
-        handles: tuple[tuple[Any, str], ...] = (
-            (self.ball_speed, "ball_speed"), (self.pass_p, "pass_probability"),
-            (self.gravity, "gravity"),
-        )  # fmt: skip
-        for handle, name in handles:
-            if handle.value != params[name]:
-                handle.value = params[name]
-        rtf = min(max(params["realtime_factor"], 0.1), 10.0)
-        if params["realtime_factor"] > 0 and self.speed.value != rtf:
-            self.speed.value = rtf
+        with self._inputs_lock:
+            scheduled, self._inputs_due = self._inputs_due is not None, game
+        if not scheduled:
+            self._loop.call_soon_threadsafe(self._show_inputs)
+
+    def _show_inputs(self) -> None:
+        """Show the latest game state in the inputs (on viser's event loop)."""
+        with self._inputs_lock:
+            game, self._inputs_due = self._inputs_due, None
+        if game is None:
+            return
+        try:
+            lo, hi = game["history"]
+            if hi > lo and (self.timeline.min, self.timeline.max) != (lo, hi):
+                self.timeline.min, self.timeline.max = lo, hi
+            t = min(max(game["time"], self.timeline.min), self.timeline.max)
+            if self.timeline.value != t:
+                self.timeline.value = t
+            params = game["params"]
+            handles: tuple[tuple[Any, str], ...] = (
+                (self.ball_speed, "ball_speed"), (self.pass_p, "pass_probability"),
+                (self.gravity, "gravity"),
+            )  # fmt: skip
+            for handle, name in handles:
+                if handle.value != params[name]:
+                    handle.value = params[name]
+            rtf = min(max(params["realtime_factor"], 0.1), 10.0)
+            if params["realtime_factor"] > 0 and self.speed.value != rtf:
+                self.speed.value = rtf
+        except Exception:  # A bad state never stops viser's loop.
+            traceback.print_exc()
 
     def show_log(self, lines: tuple[str, ...]) -> None:
         self.events_md.content = "\n\n".join(lines) or "_no events yet_"

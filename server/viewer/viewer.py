@@ -48,7 +48,7 @@ class Viewer:
         self._pending: str | None = None  # A match to (re)link in the loop.
         self._notes: dict[int, viser.NotificationHandle] = {}
         self.link = MatchLink(session, match_id, self._on_event, wait=wait)
-        self.controls = Controls(server.gui, self, match_id)
+        self.controls = Controls(server.gui, self, match_id, server.get_event_loop())
         self.arena = ArenaScene(server, self.link.scene, self.link.fetch_mesh)
         self.overlay = Overlay(server, _net_disk(self.link.scene))
         self.directory = MatchDirectory(session, self._on_match_change)
