@@ -77,8 +77,6 @@ class Physics:
         self._max_speed_sq = (0.999 * self.cfg.max_ball_speed) ** 2
         self._steps_per_s = 1.0 / self.model.opt.timestep
         self._run_state = np.empty(self._state_size)  # Scratch of `_step_untouched`.
-        self._run_warnings = np.empty_like(d.warning.number)
-        self._run_lastinfo = np.empty_like(d.warning.lastinfo)
         self._quiet: dict[int, StepResult] = {}  # The (immutable) result of n eventless substeps.
         self.reset()
 
@@ -278,22 +276,21 @@ class Physics:
             return False
         state, warnings, lastinfo = self._run_state, self._warnings, d.warning.lastinfo
         mujoco.mj_getState(m, d, state, _STATE)
-        np.copyto(self._run_warnings, warnings)
-        np.copyto(self._run_lastinfo, lastinfo)
+        warned, info = warnings.tobytes(), lastinfo.tobytes()
         peak, d.maxuse_con = d.maxuse_con, 0
         mujoco.mj_step(m, d, n)
         touched, d.maxuse_con = d.maxuse_con, max(peak, d.maxuse_con)
         if (
             not touched
-            and np.array_equal(warnings, self._run_warnings)
+            and warnings.tobytes() == warned
             and is_all_finite(self._qpos)
             and is_all_finite(self._qvel)
             and vel.dot(vel) <= self._max_speed_sq
         ):
             return True
         mujoco.mj_setState(m, d, state, _STATE)
-        np.copyto(warnings, self._run_warnings)
-        np.copyto(lastinfo, self._run_lastinfo)
+        warnings[...] = np.frombuffer(warned, dtype=warnings.dtype)
+        lastinfo[...] = np.frombuffer(info, dtype=lastinfo.dtype)
         return False
 
     # --- snapshots ---------------------------------------------------------------------------

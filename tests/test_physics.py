@@ -56,12 +56,15 @@ def test_blow_up_inside_a_run_is_reported_at_its_substep_as_one_at_a_time(physic
     snap = physics.snapshot()
     taken = next(k for k in range(1, 21) if physics.step(1).diverged)
     solo_state = np.concatenate([physics.data.qpos, physics.data.qvel])
-    physics.restore(snap)
+    solo_warnings = physics.data.warning.number.copy()
+    physics.restore(snap)  # MuJoCo's warning counters stay: the second run counts on from them.
+    physics.data.warning.number[:] = 0
     outcomes = _spy_on_runs(physics)
     result = physics.step(20)
     assert result.diverged is not None and 1 < result.substeps == taken < 20
     assert outcomes == [False]
     assert np.array_equal(np.concatenate([physics.data.qpos, physics.data.qvel]), solo_state)
+    assert np.array_equal(physics.data.warning.number, solo_warnings)  # Counted once, not twice.
 
 
 def test_restore_then_same_controls_reproduce_the_trajectory_bit_for_bit(physics):
