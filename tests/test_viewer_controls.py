@@ -121,3 +121,22 @@ def test_the_matchs_state_reaches_an_input_only_after_viser_has_handled_a_browse
     while controls.gravity.value is not True and time.monotonic() < deadline:
         time.sleep(0.01)
     assert controls.gravity.value is True and controls.pass_p.value == 0.3
+
+
+def test_a_browsers_change_goes_back_to_every_browser_once_the_match_has_it(server):
+    # viser echoes a change to the other browsers only; a slow page that applied an older value
+    # after its own change would keep showing that older value.
+    steer = _HeldSteer()
+    controls = Controls(server.gui, steer, "m", server.get_event_loop())
+    sent: list[tuple[str, object]] = []
+    controls.gravity._queue_update = lambda name, value: sent.append((name, value))  # type: ignore[method-assign]
+    for run in _browser_sets(controls.gravity, False):
+        run()
+    time.sleep(0.3)
+    assert sent == []  # The command is still on its way to the match.
+    steer.release.set()
+    assert steer.done.wait(10.0)
+    deadline = time.monotonic() + 10.0
+    while not sent and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert sent == [("value", False)]

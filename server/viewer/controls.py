@@ -8,7 +8,9 @@ The inputs a browser can change are written on viser's event loop, never from an
 viser stores a browser's change and queues its echo to the other browsers in one go on that
 loop, and a write from another thread in between would be replaced in viser's message queue by
 that echo, which skips the browser that made the change; that page would then show a value
-that neither the panel nor the match holds, with nothing left to correct it.
+that neither the panel nor the match holds, with nothing left to correct it. For the same
+reason, once a browser's change has been sent to the match, its value goes to every browser
+again (`_resend`): a slow page may have applied an older value after its own change.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from __future__ import annotations
 import asyncio
 import threading
 import traceback
+import warnings
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any, Protocol
@@ -124,7 +127,9 @@ class Controls:
 
         async def on_update(event: viser.GuiEvent) -> None:
             if event.client is not None:
-                self._commands.submit(action, handle.value).add_done_callback(_report)
+                done = self._commands.submit(action, handle.value)
+                done.add_done_callback(_report)
+                done.add_done_callback(lambda _: self._loop.call_soon_threadsafe(_resend, handle))
 
         return on_update
 
@@ -197,6 +202,19 @@ class Controls:
 
 def _setter(steer: Steer, name: str) -> Callable[[Any], Any]:
     return lambda value: steer.command({"op": "set", "params": {name: value}})
+
+
+def _resend(handle: Any) -> None:
+    """Send `handle`'s value to every browser again, the one that changed it included.
+
+    viser echoes a browser's change to the other browsers only. A page slow enough that an older
+    value from the panel crosses its own change on the wire shows that older value after its
+    change, while the panel holds the change: no message would correct it. Sent once the change's
+    command is answered, on viser's event loop.
+    """
+    with warnings.catch_warnings():  # After the server stopped, viser warns it is never sent.
+        warnings.simplefilter("ignore", UserWarning)
+        handle._queue_update("value", handle.value)
 
 
 def _report(done: Future) -> None:
