@@ -69,7 +69,7 @@ class Physics:
         self._ctrl_view = block_view(d.ctrl, self.act_idx)
         self._q_view = block_view(d.qpos, self.qpos_idx)
         self._dq_view = block_view(d.qvel, self.dof_idx)
-        self._warnings = d.warning.number
+        self._warnings, self._warning_info = d.warning.number, d.warning.lastinfo
         self._qpos, self._qvel = d.qpos, d.qvel
         a, v = self._ball_qpos, self._ball_dof
         self._ball_pos = d.qpos[a : a + 3]
@@ -274,7 +274,7 @@ class Physics:
         m, d, vel = self.model, self.data, self._ball_lin_vel
         if vel.dot(vel) > self._max_speed_sq:
             return False
-        state, warnings, lastinfo = self._run_state, self._warnings, d.warning.lastinfo
+        state, warnings, lastinfo = self._run_state, self._warnings, self._warning_info
         mujoco.mj_getState(m, d, state, _STATE)
         warned, info = warnings.tobytes(), lastinfo.tobytes()
         peak, d.maxuse_con = d.maxuse_con, 0
