@@ -1,5 +1,5 @@
-"""Linear solves and clips in numpy for the control hot path: numpy's own kernels without the
-Python checks and dispatch around them."""
+"""Linear solves, clips and cross products in numpy for the control and planning hot paths:
+numpy's own kernels (or its own arithmetic) without the Python checks and dispatch around them."""
 
 from __future__ import annotations
 
@@ -44,3 +44,12 @@ try:
     clip = getattr(_umath, "clip", _clip_checked)
 except ImportError:  # pragma: no cover - numpy layout change
     pass
+
+
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors, shape (3,): ``np.cross``'s arithmetic for 3-vectors (the
+    same products and differences, so the same result bit for bit) without its ~40 us of
+    checks and broadcasting."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))

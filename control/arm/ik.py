@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from control.kinematics import NQ, ArenaKinematics
-from control.linalg import clip, solve_linear
+from control.linalg import clip, cross3, solve_linear
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -59,24 +59,17 @@ class IkConfig:
     """Lever that turns the normal's angle error into the residual's length [m/rad]."""
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product of two 3-vectors (``np.cross`` costs ~40 us of checks)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
-    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
-
-
 def compute_tangent_basis(n: np.ndarray) -> np.ndarray:
     """Two unit vectors (rows) orthogonal to unit `n` and to each other, shape (2, 3)."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.8 else np.array([0.0, 1.0, 0.0])
-    t1 = _cross(n, helper)
+    t1 = cross3(n, helper)
     t1 /= math.sqrt(t1 @ t1)
-    return np.stack([t1, _cross(n, t1)])
+    return np.stack([t1, cross3(n, t1)])
 
 
 def _normal_error(n: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
     """Rotation vector taking `n` onto `goal` (angle * axis), and the angle [rad]."""
-    axis = _cross(n, goal)
+    axis = cross3(n, goal)
     sin = math.sqrt(axis @ axis)
     angle = math.atan2(sin, float(n @ goal))
     if sin < 1e-12:

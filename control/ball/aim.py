@@ -60,6 +60,18 @@ def _search_net(
     ``surface_radius - r_ball - margin``) whose rebound's ``score`` (one per point, from
     `compute_rebounds`) is highest for a shot from `hit_pos` in `flight_time` [s] (the first of
     equal ones; the centre if none beats ``-inf``): ``(point, score, radius searched)``."""
+    candidates, rebounds, r_max = _net_rebounds(
+        hit_pos, flight_time, flight, margin=margin, rings=rings, sectors=sectors, net=net
+    )
+    return (*_best_point(candidates, score(rebounds)), r_max)
+
+
+def _net_rebounds(
+    hit_pos, flight_time: float, flight: FlightConfig, *, margin: float, rings: int, sectors: int,
+    net: ImpactModel,
+) -> tuple[np.ndarray, Rebounds, float]:  # fmt: skip
+    """The candidate net points of `_search_net` (K, 3) [m], the rebounds of a shot from
+    `hit_pos` in `flight_time` [s] landing on each, and the radius searched [m]."""
     r_max = flight.surface_radius - flight.ball_radius - margin
     z = flight.net_height + flight.ball_radius
     points = [(0.0, 0.0, z)]
@@ -71,12 +83,17 @@ def _search_net(
     candidates = np.array(points)
     v_land = compute_launch_velocity(hit_pos, candidates, flight_time, flight.g_vec)
     v_land += flight.g_vec * flight_time
-    scores = score(compute_rebounds(candidates, v_land, net, flight)).tolist()
+    return candidates, compute_rebounds(candidates, v_land, net, flight), r_max
+
+
+def _best_point(candidates: np.ndarray, scores: np.ndarray) -> tuple[np.ndarray, float]:
+    """The candidate with the highest score (the first of equal ones; the first if none beats
+    ``-inf``) and its score."""
     best, best_score = 0, -math.inf
-    for k, s in enumerate(scores):
+    for k, s in enumerate(scores.tolist()):
         if s > best_score + 1e-9:
             best, best_score = k, s
-    return candidates[best], best_score, r_max
+    return candidates[best], best_score
 
 
 def _add_aim_noise(point, rng: np.random.Generator, aim_noise: float, r_max: float) -> np.ndarray:
@@ -134,18 +151,24 @@ def compute_best_feed_target(
     flight: FlightConfig, rng: np.random.Generator, aim_noise: float,
     cfg: TargetConfig | None = None,
 ) -> np.ndarray:  # fmt: skip
-    """`compute_feed_target` for each of `zones` (in order); the target that suits its zone best."""
-    best = None
-    for zone in zones:
-        target, score = compute_feed_target(
-            hit_pos, zone=zone, flight_time=flight_time, net=net, flight=flight, rng=rng,
-            aim_noise=aim_noise, cfg=cfg,
-        )  # fmt: skip
-        if best is None or score > best[1]:
-            best = (target, score)
-    if best is None:
+    """`compute_feed_target` for each of `zones` (in order); the target that suits its zone best.
+
+    The candidates' rebounds do not depend on the zone: they are computed once for all zones."""
+    cfg = cfg or TargetConfig()
+    if not zones:
         raise ValueError("`zones` must name at least one hitting zone")
-    return best[0]
+    candidates, rebounds, r_max = _net_rebounds(
+        hit_pos, flight_time, flight, margin=cfg.feed_margin, rings=cfg.feed_rings,
+        sectors=cfg.feed_sectors, net=net,
+    )  # fmt: skip
+    best, best_score = None, -math.inf
+    for zone in zones:  # The aim errors are drawn in the zones' order, one per zone.
+        point, score = _best_point(candidates, compute_feed_scores(rebounds, zone))
+        target = _add_aim_noise(point, rng, aim_noise, r_max)
+        if best is None or score > best_score:
+            best, best_score = target, score
+    assert best is not None
+    return best
 
 
 # --- passes ---------------------------------------------------------------------------------------

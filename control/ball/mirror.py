@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from control.linalg import cross3
 from control.rotations import compute_mat_to_quat
 
 
@@ -75,5 +76,5 @@ def compute_face_wxyz(normal, reference_wxyz=(1.0, 0.0, 0.0, 0.0)) -> np.ndarray
         ref_y = np.array([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)])
         ax = ref_y - (ref_y @ n) * n
     ax /= np.linalg.norm(ax)
-    R = np.column_stack([ax, np.cross(n, ax), n])
+    R = np.column_stack([ax, cross3(n, ax), n])
     return compute_mat_to_quat(R)

@@ -9,6 +9,7 @@ per landing); the one-landing functions are the same computation with one row.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,20 +41,31 @@ class Rebounds:
         return self.points[k, : self.kept[k]]
 
 
+@functools.lru_cache(maxsize=4)
+def _compute_drop(gx: float, gy: float, gz: float) -> np.ndarray:
+    """``g t^2 / 2`` at `REBOUND_TIMES` for gravity ``(gx, gy, gz)`` [m/s^2], shape (151, 3) [m]
+    (read-only: shared by every call)."""
+    drop = 0.5 * np.array([gx, gy, gz]) * REBOUND_TIMES**2
+    drop.flags.writeable = False
+    return drop
+
+
 def compute_rebounds(land_pos, land_vel, net: ImpactModel, flight: FlightConfig) -> Rebounds:
     """The rebounds of landings at `land_pos` with `land_vel`, each shape (K, 3) [m], [m/s]."""
     pos, vel = np.asarray(land_pos, dtype=float), np.asarray(land_vel, dtype=float)
     out = net.compute_exit_velocity(vel, _UP)
     t = REBOUND_TIMES
-    pts: np.ndarray = pos[:, None, :] + out[:, None, :] * t + 0.5 * flight.g_vec * t**2
+    pts: np.ndarray = pos[:, None, :] + out[:, None, :] * t + _compute_drop(*flight.g_vec.tolist())
     above = pts[:, :, 2] > flight.net_height + flight.ball_radius
     above[:, 0] = True  # The landing point itself.
     never = np.asarray(above.all(axis=1))
     kept = np.where(never, above.shape[1], np.argmin(above, axis=1))
     rim = flight.net_radius + 2 * flight.ball_radius
+    # Where each rebound returns to the net's height (a rebound that never does: any sample).
+    low = pts[np.arange(len(pts)), np.minimum(kept, above.shape[1] - 1), :2].tolist()
     falls_back = np.array([
-        not low_never and math.hypot(*pts[k, low, :2]) < rim
-        for k, (low, low_never) in enumerate(zip(kept.tolist(), never.tolist(), strict=True))
+        not low_never and math.hypot(x, y) < rim
+        for (x, y), low_never in zip(low, never.tolist(), strict=True)
     ], dtype=bool)  # fmt: skip
     return Rebounds(points=pts, kept=kept, falls_back=falls_back)
 

@@ -25,6 +25,7 @@ from control.ball.mirror import (
     compute_mirror_law,
 )
 from control.ball.path import FlightPath
+from control.linalg import cross3
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -134,7 +135,7 @@ def _solve(path, t_c, target, T, paddle: ImpactModel, flight: FlightConfig) -> _
         if n_new is None:
             return None
         n = n_new
-        spin = (1.0 - paddle.tangential) * r * np.cross(w, n)
+        spin = (1.0 - paddle.tangential) * r * cross3(w, n)
         g_n = (g @ n) * n
         g_contact = tau * (paddle.gravity_normal * g_n + paddle.gravity_tangential * (g - g_n))
         v_t = v_in - (v_in @ n) * n
