@@ -16,8 +16,7 @@ steps:
    space of the paddle's linear velocity, spin free, tilt rate bounded) is tried.
 3. Approach from ``(q0, dq0)`` to ``(q_hit, dq_hit)``: the ramp-cruise-ramp profile
    (`control.arm.joint_plan`, ramp lengths per joint) within the speed and acceleration budgets;
-   follow-through: a smoothstep deceleration to rest; return: a rest-to-rest move to the ready
-   pose.
+   follow-through and return to the ready pose: moves to rest (`control.arm.moves`).
 4. Check every `ArmPlanConfig.check_dt` along the whole plan: joint position limits (with margin),
    speed limits and the torque limits by inverse dynamics (Pinocchio RNEA, gravity as the
    kinematics has it). The first candidate passing wins; else a `PlanFailure` says why the best
@@ -27,10 +26,8 @@ steps:
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
-from collections.abc import Callable, Generator
+from collections.abc import Generator
 from dataclasses import dataclass
-from typing import TypeVar
 
 import numpy as np
 
@@ -43,15 +40,12 @@ from control.arm.joint_plan import (
     compute_ramp_pieces,
     compute_ramp_profile,
 )
+from control.arm.memo import Memo, compute_memo_key, run_to_end
+from control.arm.moves import build_move_budget, compute_follow_through, compute_move_time
 from control.arm.plan_config import ArmPlanConfig
 from control.arm.strike_pose import compute_strike_poses
 from control.kinematics import NQ, ArenaKinematics
 from sim.constants import check_robot
-
-T = TypeVar("T")
-
-_MEMO_SIZE = 32
-"""Results the planner keeps per computation, keyed by their exact inputs (the latest ones)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -77,49 +71,6 @@ def _scalar(name: str, value) -> float:
     return float(value)
 
 
-def _key(*parts) -> tuple:
-    """A memo key of `parts`: arrays by their bytes (their values exactly), the rest as they are."""
-    return tuple(p.tobytes() if isinstance(p, np.ndarray) else p for p in parts)
-
-
-class _Memo:
-    """The latest `_MEMO_SIZE` results of a pure computation, by the exact inputs' key.
-
-    A strike's tries often ask the same question again (the same contact from the same arm
-    state): the answer is then the one computed before, bit for bit.
-    """
-
-    def __init__(self) -> None:
-        self._results: OrderedDict[tuple, object] = OrderedDict()
-        self.hits = 0
-        """Answers given from the memo."""
-
-    def get(self, key: tuple, compute: Callable[..., T], *args) -> T:
-        """The result for `key`: ``compute(*args)`` when it is not held."""
-        results = self._results
-        if key in results:
-            results.move_to_end(key)
-            self.hits += 1
-            return results[key]  # type: ignore[return-value]
-        value = results[key] = compute(*args)
-        if len(results) > _MEMO_SIZE:
-            results.popitem(last=False)
-        return value
-
-    def clear(self) -> None:
-        """Hold nothing."""
-        self._results.clear()
-
-
-def run_to_end(steps: Generator[None, None, T]) -> T:
-    """Run a step-by-step computation (a generator that yields ``None``) to its return value."""
-    while True:
-        try:
-            next(steps)
-        except StopIteration as stop:
-            return stop.value
-
-
 class ArmPlanner:
     """Plans strikes and moves of the four arms in joint space (see the module docstring)."""
 
@@ -131,7 +82,8 @@ class ArmPlanner:
         self._speed = kin.speed_limits * cfg.speed_margin
         self._acc = np.asarray(cfg.acc_limits, dtype=float)
         self._w_inv = kin.speed_limits**2
-        self._poses, self._strikes = _Memo(), _Memo()
+        self._move = build_move_budget(kin.speed_limits, self._acc, cfg)
+        self._poses, self._strikes = Memo(), Memo()
 
     def forget(self) -> None:
         """Drop the remembered results (they are exact, so this changes no plan, only its cost)."""
@@ -210,13 +162,20 @@ class ArmPlanner:
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
         poses = self._poses.get(
-            _key(robot, face_pos, normal, q0), self._compute_poses, robot, face_pos, normal, q0
+            compute_memo_key(robot, face_pos, normal, q0),
+            self._compute_poses,
+            robot,
+            face_pos,
+            normal,
+            q0,
         )
         poses = [p for p in poses if p.converged]
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
-        shared = _key(robot, q0, dq0, now, t_hit, normal, speed, ready)  # Every pose's strike.
+        shared = compute_memo_key(
+            robot, q0, dq0, now, t_hit, normal, speed, ready
+        )  # Every pose's strike.
         for pose in poses[: cfg.max_candidates]:
             yield None
             q_hit, side = pose.q, pose.side
@@ -277,14 +236,16 @@ class ArmPlanner:
                 why = f"acceleration {need:.1f} rad/s^2 > {self._acc[j]:.1f} rad/s^2"
             return PlanFailure(reason=f"too fast: joint {j + 1} {why} in {lead:.2f} s")
         pieces = compute_ramp_pieces(q0, dq0, q_hit, dq_hit, profile)
-        follow = self._follow_through(q_hit, dq_hit)
-        if isinstance(follow, PlanFailure):
-            return follow
+        follow = compute_follow_through(q_hit, dq_hit, acc_limits=self._acc, lower=self._lo,
+                                        upper=self._hi, cfg=self.cfg)  # fmt: skip
+        if isinstance(follow, str):
+            return PlanFailure(reason=follow)
         t_f, q_f = follow
         zero = np.zeros(NQ)
         pieces.append((t_f, compute_quintic(q_hit, dq_hit, zero, q_f, zero, zero, t_f)))
+        move = self._move
         ret = compute_ramp_profile(
-            q_f, zero, ready, zero, self._move_time(q_f, zero, ready), *self._move_budget()
+            q_f, zero, ready, zero, compute_move_time(q_f, zero, ready, move), move.speed, move.acc
         )
         pieces.extend(compute_ramp_pieces(q_f, zero, ready, zero, ret))
         plan = build_joint_plan(robot, now, pieces, t_hit=t_hit)
@@ -314,46 +275,7 @@ class ArmPlanner:
                 break
         return dq_hit, profile
 
-    def _follow_through(self, q_hit, dq_hit) -> tuple[float, np.ndarray] | PlanFailure:
-        """Deceleration time [s] and stop joints: ``q_f = q_hit + dq_hit t_f / 2``."""
-        cfg = self.cfg
-        acc = self._acc * cfg.follow_acc_fraction
-        t_f = float(np.clip(np.max(1.5 * np.abs(dq_hit) / acc), cfg.follow_min, cfg.follow_max))
-        q_f = q_hit + 0.5 * t_f * dq_hit
-        over = np.maximum(q_f - self._hi, 0.0) + np.maximum(self._lo - q_f, 0.0)
-        if over.max() > 0:
-            room = np.where(dq_hit > 0, self._hi - q_hit, q_hit - self._lo)
-            speed = np.maximum(np.abs(dq_hit), 1e-9)
-            t_f = float(np.min(np.where(over > 0, 2.0 * np.maximum(room, 0.0) / speed, np.inf)))
-            need = 1.5 * np.abs(dq_hit) / max(t_f, 1e-9)
-            j = int(np.argmax(need / self._acc))
-            if need[j] > self._acc[j] or t_f < 1e-3:
-                return PlanFailure(reason=f"follow-through runs joint {j + 1} into its limit")
-            q_f = np.clip(q_hit + 0.5 * t_f * dq_hit, self._lo, self._hi)
-        return t_f, q_f
-
     # --- moves -------------------------------------------------------------------------------
-    def _move_budget(self) -> tuple[np.ndarray, np.ndarray]:
-        cfg = self.cfg
-        return (
-            self.kin.speed_limits * cfg.move_speed_fraction,
-            self._acc * cfg.move_acc_fraction,
-        )
-
-    def _move_time(self, q0, dq0, q_goal) -> float:
-        """Shortest duration (to ~10 %) of a move within the move budget [s]."""
-        speed, acc = self._move_budget()
-        d = np.abs(q_goal - q0) + 0.5 * dq0**2 / acc
-        # Symmetric ramps at the best cruise speed: T = D / vc + 1.5 vc / a.
-        vc = np.minimum(speed, np.sqrt(d * acc / 1.5))
-        t = float(np.max(np.where(d > 1e-9, d / np.maximum(vc, 1e-9) + 1.5 * vc / acc, 0.0)))
-        t = max(t, self.cfg.min_move_time)
-        for _ in range(20):
-            if compute_ramp_profile(q0, dq0, q_goal, np.zeros(NQ), t, speed, acc).ratio <= 1.0:
-                break
-            t *= 1.1
-        return t
-
     def plan_move(
         self, robot: int, q0, dq0, *, now: float, q_goal, duration: float | None = None
     ) -> JointPlan:
@@ -367,11 +289,12 @@ class ArmPlanner:
         q0, dq0 = _vector("q0", q0, NQ), _vector("dq0", dq0, NQ)
         now = _scalar("now", now)
         q_goal = np.clip(_vector("q_goal", q_goal, NQ), self._lo, self._hi)
+        move = self._move
         if duration is None:
-            duration = self._move_time(q0, dq0, q_goal)
+            duration = compute_move_time(q0, dq0, q_goal, move)
         elif _scalar("duration", duration) <= 0:
             raise ValueError(f"`duration` must be > 0, got {duration!r}")
         profile = compute_ramp_profile(
-            q0, dq0, q_goal, np.zeros(NQ), float(duration), *self._move_budget()
+            q0, dq0, q_goal, np.zeros(NQ), float(duration), move.speed, move.acc
         )
         return build_joint_plan(robot, now, compute_ramp_pieces(q0, dq0, q_goal, 0 * q0, profile))
