@@ -121,12 +121,11 @@ def compute_pose_ik(
     skew = np.zeros((rows, 3, 3))
     skew_flat, skew_entries = skew.reshape(rows, 9), np.empty((rows, 6))
     e_sq = np.empty((rows, 6))
-    zero = np.zeros(NQ)
     tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
     max_step = cfg.max_step
     settle = np.zeros(rows, dtype=int)
     active = np.ones(rows, dtype=bool)
-    sub, maximum, mm = np.subtract, np.maximum, np.matmul
+    sub, mm = np.subtract, np.matmul
     # The reductions behind ndarray.sum and .max, without their Python wrappers.
     add_reduce, max_reduce = np.add.reduce, np.maximum.reduce
     frame = kin.compute_paddle_frame
@@ -148,8 +147,9 @@ def compute_pose_ik(
         skew_flat[:, _SKEW_TO] = skew_entries
         a_pos[...] = jac[:, :3]
         mm(skew, jac[:, 3:], out=a_rot)
-        push = maximum(zone_lo - q, zero)
-        push -= maximum(q - zone_hi, zero)
+        # max(zone_lo - q, 0) - max(q - zone_hi, 0), exactly (zone_hi - q = -(q - zone_hi)).
+        push = clip(q, zone_lo, zone_hi)
+        push -= q
         to_ref = q_ref - q
         r = np.abs(to_ref) * inv_speed
         r /= max_reduce(r, axis=1, keepdims=True) + 1e-9
