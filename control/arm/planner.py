@@ -161,21 +161,14 @@ class ArmPlanner:
             return PlanFailure(
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
-        poses = self._poses.get(
-            compute_memo_key(robot, face_pos, normal, q0),
-            self._compute_poses,
-            robot,
-            face_pos,
-            normal,
-            q0,
-        )
+        poses = self._poses.get(compute_memo_key(robot, face_pos, normal, q0),
+                                self._compute_poses, robot, face_pos, normal, q0)  # fmt: skip
         poses = [p for p in poses if p.converged]
         if not poses:
             return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
-        shared = compute_memo_key(
-            robot, q0, dq0, now, t_hit, normal, speed, ready
-        )  # Every pose's strike.
+        # The inputs every pose's strike shares.
+        shared = compute_memo_key(robot, q0, dq0, now, t_hit, normal, speed, ready)
         for pose in poses[: cfg.max_candidates]:
             yield None
             q_hit, side = pose.q, pose.side
