@@ -1,25 +1,34 @@
 """The arm driver: the four arms' current joint plans turned into joint torques at the control rate.
 
 At the control rate (`ControlRate`: every 10th physics step, 100 Hz; between ``mj_step1`` and
-``mj_step2``, see `sim.Physics.step`)::
+``mj_step2``, see `sim.Physics.step`), one of two laws, for all four arms at once:
 
-    plans --PaddleTracker--> paddle targets (pose, velocity, acceleration, posture)
-          --OperationalSpaceController--> joint torques tau (4, 7)
+- near a strike's contact (`ControlRate.osc_window`: from 0.25 s before any arm's contact to
+  0.05 s after it), operational-space control of the paddles::
 
-and, between two computations, joint feedback at every physics step inside MuJoCo
+      plans --PaddleTracker--> paddle targets (pose, velocity, acceleration, posture)
+            --OperationalSpaceController--> joint torques tau (4, 7)
+
+- otherwise (the moves to, from and between strikes), joint-space computed torque on the plans
+  from MuJoCo's own dynamics (`control.arm.computed_torque`): ``tau = M(q) ddq_d + h(q, dq)``,
+  the feedback coming from the joint servos below; a fraction of the cost.
+
+Between two computations there is joint feedback at every physics step inside MuJoCo
 (`sim.servos.JointServos`): each joint's servo references start at the plan's reference
 ``(q_d, dq_d)`` and ramp at its speed and acceleration (the position at the mean speed over the
-period), so that the joint torque is ::
+period). With the operational-space law the joint torque is ::
 
     tau + kp ((q_d(t) - q(t)) - (q_d(t_k) - q(t_k))) + kv ((dq_d(t) - dq(t)) - (dq_d(t_k) - dq(t_k)))
 
 with ``q_d(t)`` the ramped references: the law's torque at ``t_k``, corrected for how the arm
-strays from the plan since. The motor gets ``tau`` minus the servos' torque at ``t_k``.
+strays from the plan since (the motor gets ``tau`` minus the servos' torque at ``t_k``). With
+computed torque it is ``tau + kp (q_d(t) - q(t)) + kv (dq_d(t) - dq(t))``.
 
-The driver owns the Pinocchio kinematics of the four arms, the tracker and the controller; the
+The driver owns the Pinocchio kinematics of the four arms, the tracker and the controllers; the
 strategy only decides which plans the arms follow (it plans with the driver's kinematics model).
+Which law runs is a function of the sim time and the plans alone, so a replay is exact.
 
-If the controller fails (for instance `NonFiniteControl`: a NaN or infinity anywhere in its
+If a controller fails (for instance `NonFiniteControl`: a NaN or infinity anywhere in its
 inputs), no torque of it is sent: every arm is held by damped gravity compensation (the servos
 holding the joints where they are) until the next control step, and the failure is kept in
 `fault` for the match to void the rally.
@@ -27,18 +36,20 @@ holding the joints where they are) until the next control step, and the failure 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from control.arm.computed_torque import ComputedTorque
 from control.arm.joint_plan import JointPlan
 from control.arm.osc import OperationalSpaceController
 from control.arm.osc_config import OscConfig
 from control.arm.tracker import PaddleTracker
 from control.kinematics import ArenaKinematics
 from sim import NUM_ROBOTS, Physics
-from sim.config import check_count
+from sim.config import check_count, check_range
 
 _HOLD_DAMPING = 5.0
 """Joint damping of the hold after a controller failure [N m s/rad]."""
@@ -53,9 +64,20 @@ class ControlRate:
     servo: bool = True
     """Joint servos inside MuJoCo hold the arms to their plans between two computations of the
     law (else its torques are held as they are)."""
+    osc_window: tuple[float, float] | None = (0.25, 0.05)
+    """Operational-space control from this long before any arm's strike contact to this long
+    after it [s], joint-space computed torque otherwise; ``None``: operational-space control at
+    every control step (always so without `servo`, whose feedback computed torque needs)."""
 
     def __post_init__(self) -> None:
         check_count("period", self.period, 1, 50)
+        if self.osc_window is not None:
+            if len(self.osc_window) != 2:
+                raise ValueError(
+                    f"`osc_window` must be (before, after) in seconds or None, got {self.osc_window!r}"
+                )
+            for name, value in zip(("before", "after"), self.osc_window):
+                check_range(f"osc_window {name}", value, 0.0, 10.0)
 
 
 class ArmDriver:
@@ -73,6 +95,10 @@ class ArmDriver:
         self.targets = self.osc.build_targets()
         """Paddle targets of the last control step."""
         self.tracker = PaddleTracker(self.kin)
+        self.joint = ComputedTorque(physics)
+        """The joint-space law of the moves between strikes."""
+        window = self.rate.osc_window if self.rate.servo else None
+        self._window = (math.inf, math.inf) if window is None else window
         self.plans: Sequence[JointPlan] = ()
         """The plans the arms follow (set by the match after every decision)."""
         self.fault: str | None = None
@@ -88,21 +114,44 @@ class ArmDriver:
         Never raises: a controller failure holds the arms (see the module docstring).
         """
         physics = self.physics
+        t = physics.data.time
         try:
-            self.tracker.update_targets(self.plans, physics.data.time, self.targets)
-            tau = self.osc.update_from_physics(physics, self.targets)
-            if self.rate.servo:  # Feedback on the plans between two computations of the law.
-                ref, refs = self.tracker.reference, self._servo_refs
-                refs[:2], refs[3] = ref[:2], ref[2]
-                np.multiply(ref[2], 0.5 * self._hold_seconds, out=refs[2])
-                refs[2] += ref[1]
-                np.subtract(tau, physics.servos.compute_torques(refs, self.osc.state), out=tau)
-                physics.servos.set_references(refs)
+            tracker = self.tracker
+            if self.is_striking(t):
+                tracker.update_targets(self.plans, t, self.targets)
+                tau = self.osc.update_from_physics(physics, self.targets)
+                if self.rate.servo:  # The servos correct the arm's drift until the next step.
+                    refs = self._update_servo_refs()
+                    np.subtract(tau, physics.servos.compute_torques(refs, self.osc.state), out=tau)
+            else:
+                tracker.update_reference(self.plans, t)
+                tau = self.joint.update(tracker.reference[2])
+                self._update_servo_refs()  # The servos are the feedback on the plans.
             return tau
         except Exception as exc:  # The match voids the rally; the arms are held meanwhile.
             if self.fault is None:
                 self.fault = f"{type(exc).__name__}: {exc}"
             return self.compute_hold_torques()
+
+    def is_striking(self, t: float) -> bool:
+        """Whether any arm's strike contact is within `ControlRate.osc_window` of `t` [s] (then
+        the operational-space law runs)."""
+        before, after = self._window
+        for plan in self.plans:
+            t_hit = plan.t_hit
+            if t_hit is not None and t_hit - before <= t <= t_hit + after:
+                return True
+        return before == math.inf
+
+    def _update_servo_refs(self) -> np.ndarray:
+        """The servos' references from the tracker's plan reference, ramping until the next
+        control step; the references (4, 4, 7) (a reused buffer)."""
+        ref, refs = self.tracker.reference, self._servo_refs
+        refs[:2], refs[3] = ref[:2], ref[2]
+        np.multiply(ref[2], 0.5 * self._hold_seconds, out=refs[2])
+        refs[2] += ref[1]
+        self.physics.servos.set_references(refs)
+        return refs
 
     def compute_hold_torques(self) -> np.ndarray:
         """Damped gravity compensation of every arm from MuJoCo's bias forces, shape (4, 7)

@@ -390,3 +390,64 @@ def test_strike_asked_again_after_gravity_changed_is_planned_for_the_new_gravity
     kin.update_gravity(True)
     assert _same_plan(with_gravity, planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s))
     assert planner._strikes.hits == hits + 1
+
+
+def _frame_calls(kin, robot, face, normal, seeds, cfg) -> tuple[int, np.ndarray]:
+    """Forward-kinematics passes of one `compute_pose_ik` call, and its position errors."""
+    from control.arm.ik import compute_pose_ik
+
+    calls = []
+    frame = kin.compute_paddle_frame
+    kin.compute_paddle_frame = lambda r, q: calls.append(1) or frame(r, q)
+    try:
+        _, pos_err, _ = compute_pose_ik(kin, robot, face, normal, seeds, q_ref=kin.ready_q,
+                                        cfg=cfg)  # fmt: skip
+    finally:
+        del kin.compute_paddle_frame
+    return len(calls), pos_err
+
+
+def test_inverse_kinematics_ends_a_seed_that_stops_improving(setup):
+    from control.arm.ik import IkConfig
+
+    _, kin, _ = setup
+    pos, rot = kin.compute_paddle_transform(0, kin.ready_q)
+    near = (np.array([pos + 0.05 * rot[:, 0]]), np.array([rot[:, 2]]), np.array([kin.ready_q]))
+    far_pos = kin.shoulders[0] + np.array([3.0, 0.0, 0.0])  # Far out of reach.
+    far = (np.array([far_pos]), np.array([rot[:, 2]]), np.array([kin.ready_q]))
+    never = dict(stall_after=1000, near_pos=0.0, near_angle=0.0)  # No stall rule.
+    # Near: tolerances it does not reach (the damping and the secondary objective hold it a
+    # little off); the seed stops improving close to the target and is done.
+    tight = dict(pos_tolerance=1e-7, angle_tolerance=1e-7)
+    n_stall, err = _frame_calls(kin, 0, *near, IkConfig(**tight))
+    n_plain, err_plain = _frame_calls(kin, 0, *near, IkConfig(**tight, **never))
+    assert 1e-7 < err[0] < 1e-4 and abs(err[0] - err_plain[0]) < 1e-5
+    assert n_plain == IkConfig().give_up and n_stall < n_plain - 5
+    # Far: the seed stalls out of reach and is given up after `stall_after` iterations.
+    n_stall, err = _frame_calls(kin, 0, *far, IkConfig())
+    n_plain, _ = _frame_calls(kin, 0, *far, IkConfig(**never))
+    assert err[0] > 1.0 and n_stall <= IkConfig().stall_after + 1 < n_plain == IkConfig().give_up
+
+
+def test_the_back_face_is_solved_only_when_the_front_face_cannot_make_the_strike(setup):
+    _, kin, _ = setup
+    s = _strike(kin)
+    planner, solved = ArmPlanner(kin), []
+    compute = planner._compute_poses
+    planner._compute_poses = lambda *a: solved.append(a[-1]) or compute(*a)
+    plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert isinstance(plan, JointPlan) and solved == [1.0]  # The front face did it alone.
+    q_hit = plan.sample(s["t_hit"])[0]
+    _, normal = _face(kin, 0, q_hit, s["normal"], planner.cfg.paddle_thickness)
+    assert kin.compute_paddle_transform(0, q_hit)[1][:, 2] @ normal > 0.99  # The front face.
+    # The same strike with the front face made impossible: the back face is solved next.
+    planner, solved = ArmPlanner(kin), []
+
+    def front_fails(robot, face_pos, normal, q0, side):
+        solved.append(side)
+        return [] if side > 0 else compute(robot, face_pos, normal, q0, side)
+
+    planner._compute_poses = front_fails
+    plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
+    assert solved == [1.0, -1.0]  # Here the back face cannot be placed either.
+    assert isinstance(plan, PlanFailure) and "inverse kinematics" in plan.reason

@@ -137,13 +137,19 @@ def test_a_non_finite_control_target_never_becomes_a_limit_torque_and_play_goes_
     match = Match(MatchConfig(seed=2))
     _run(match, 1.0)
     limits = np.asarray(match.cfg.arena.torque_limits)
-    real = match.driver.tracker.update_targets
+    tracker = match.driver.tracker
+    real, real_ref = tracker.update_targets, tracker.update_reference
     sent: list[np.ndarray] = []
 
-    def poisoned(plans, t, targets):
+    def poisoned(plans, t, targets):  # The operational-space law's input.
         real(plans, t, targets)
         if 1.05 <= t < 1.06:  # Ten substeps with a corrupt target for arm 1.
             targets.pos[1, 0] = bad
+
+    def poisoned_ref(plans, t):  # The computed-torque law's input.
+        real_ref(plans, t)
+        if 1.05 <= t < 1.06:
+            tracker.reference[2, 1, 0] = bad
 
     real_step2 = mujoco.mj_step2
 
@@ -151,7 +157,8 @@ def test_a_non_finite_control_target_never_becomes_a_limit_torque_and_play_goes_
         sent.append(d.ctrl[match.physics.act_idx].copy())
         real_step2(m, d)
 
-    monkeypatch.setattr(match.driver.tracker, "update_targets", poisoned)
+    monkeypatch.setattr(tracker, "update_targets", poisoned)
+    monkeypatch.setattr(tracker, "update_reference", poisoned_ref)
     monkeypatch.setattr(mujoco, "mj_step2", record_step2)
     events = []
     while match.time < 1.2:

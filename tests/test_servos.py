@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
 from control.driver import ArmDriver, ControlRate
@@ -57,7 +58,7 @@ def test_a_joints_total_torque_is_clamped_to_its_limit_whatever_the_motor_asks(p
 
 
 def test_with_servos_the_joints_get_the_law_torque_at_each_control_step(physics):
-    driver = ArmDriver(physics, rate=ControlRate(period=10, servo=True))
+    driver = ArmDriver(physics, rate=ControlRate(period=10, servo=True, osc_window=None))
     assert physics.servos.engaged
     physics.set_arm_q(0, physics.observe().arm_q[0] + 0.05)  # Off its plan: the servos act.
     law = []
@@ -88,3 +89,21 @@ def test_a_snapshot_between_two_control_steps_replays_bit_for_bit_with_servos(ph
     physics.restore(snap)
     second = run(40)
     assert np.array_equal(first, second)
+
+
+def test_between_strikes_the_joints_get_computed_torque_and_the_servos_pull(physics):
+    driver = ArmDriver(physics, rate=ControlRate(period=10, servo=True))
+    physics.set_arm_q(0, physics.observe().arm_q[0] + 0.02)  # Off its plan (the ready pose).
+    osc_calls = []
+    update = driver.osc.update_from_physics
+    driver.osc.update_from_physics = lambda *a: osc_calls.append(1) or update(*a)
+    mujoco.mj_forward(physics.model, physics.data)  # MuJoCo's M and bias of this state.
+    d, dof = physics.data, physics.dof_idx
+    expected = d.qfrc_bias[dof] - d.qfrc_passive[dof]  # No plan: rest at the ready pose.
+    gap = np.asarray(physics.cfg.ready_q) - d.qpos[physics.qpos_idx]
+    expected += np.asarray(physics.cfg.servo_stiffness) * gap
+    physics.step(1, control=driver.compute_torques, period=10)
+    assert not osc_calls and not driver.is_striking(physics.time)
+    np.testing.assert_allclose(_joint_torques(physics), expected, atol=1e-9)
+    bias = d.qfrc_bias[dof] - d.qfrc_passive[dof]
+    assert np.abs(_joint_torques(physics)[0] - bias[0]).max() > 1.0  # The servos' share is real.

@@ -57,6 +57,17 @@ class IkConfig:
     joints' travel times) [1]."""
     angle_weight: float = 0.1
     """Lever that turns the normal's angle error into the residual's length [m/rad]."""
+    stall_ratio: float = 0.9
+    """A seed whose error (position and normal, squared) shrinks to no less than this fraction
+    of the last iteration's has gone as far as it goes: within `near_pos` and `near_angle` it
+    counts as converged (the damping and the secondary objective hold it a little off the
+    tolerances); farther, after `stall_after` iterations, it is given up."""
+    stall_after: int = 8
+    """Iterations before a far seed that stalls is given up."""
+    near_pos: float = 1e-3
+    """Position error within which a stalled seed has converged [m]."""
+    near_angle: float = 1e-2
+    """Normal error within which a stalled seed has converged [rad]."""
 
 
 def compute_tangent_basis(n: np.ndarray) -> np.ndarray:
@@ -122,6 +133,8 @@ def compute_pose_ik(
     skew_flat, skew_entries = skew.reshape(rows, 9), np.empty((rows, 6))
     e_sq = np.empty((rows, 6))
     tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
+    near_pos, near_n = cfg.near_pos**2, cfg.near_angle**2
+    last = np.full(rows, np.inf)  # Each seed's squared error at the last iteration.
     max_step = cfg.max_step
     settle = np.zeros(rows, dtype=int)
     active = np.ones(rows, dtype=bool)
@@ -138,7 +151,13 @@ def compute_pose_ik(
         sub(face_pos, p, out=e_pos)
         sub(normal, n, out=e_rot)
         sq = add_reduce(np.multiply(e, e, out=e_sq).reshape(rows, 2, 3), axis=2)
-        settle += (sq[:, 0] < tol_pos) & (sq[:, 1] < tol_n) & active
+        total = sq[:, 0] + sq[:, 1]
+        stalled = total >= cfg.stall_ratio * last
+        last = total
+        near = (sq[:, 0] < near_pos) & (sq[:, 1] < near_n)
+        settle += (((sq[:, 0] < tol_pos) & (sq[:, 1] < tol_n)) | (near & stalled)) & active
+        if it >= cfg.stall_after:
+            active &= (settle > 0) | ~stalled
         active &= settle <= cfg.settle_iterations
         if not active.any():
             break

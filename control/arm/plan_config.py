@@ -18,7 +18,8 @@ class ArmPlanConfig:
     ik: IkConfig = field(default_factory=IkConfig)
     """Inverse kinematics of the strike pose."""
     two_sided: bool = True
-    """Strike with either face of the disk (the same geom), whichever needs less travel."""
+    """Strike with either face of the disk (the same geom): the back one when the front one
+    cannot make the strike."""
     paddle_thickness: float = PaddleConfig().thickness
     """Disk thickness, to place the back face [m] (`sim.PaddleConfig.thickness`)."""
     max_pos_residual: float = 2e-3

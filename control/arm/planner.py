@@ -4,9 +4,9 @@ A strike (`ArmPlanner.plan_strike`, or `plan_strike_steps` a few ms at a time) i
 steps:
 
 1. Strike pose (`control.arm.strike_pose`): inverse kinematics of the face centre and normal
-   (`control.arm.ik`), roll free, from several seeds and on either side of the disk (both faces
-   are the same geom); candidates are ranked by the time their joint travel takes at the speed
-   limits.
+   (`control.arm.ik`), roll free, from several seeds, for the front face of the disk; candidates
+   are ranked by the time their joint travel takes at the speed limits. The back face (the same
+   geom) is solved and tried the same way only when no front-face candidate makes the strike.
 2. Joint velocity at contact (`control.arm.contact_velocity`): ``dq = dq_r + J_W^+ ([s n; 0] -
    J dq_r)`` with the speed-weighted pseudo-inverse ``J_W^+ = W^-1 J^T (J W^-1 J^T)^-1``,
    ``W = diag(1/v_max^2)``, and ``dq_r`` the mean approach velocity (the one free direction of
@@ -20,7 +20,7 @@ steps:
 4. Check every `ArmPlanConfig.check_dt` along the whole plan: joint position limits (with margin),
    speed limits and the torque limits by inverse dynamics (Pinocchio RNEA, gravity as the
    kinematics has it). The first candidate passing wins; else a `PlanFailure` says why the best
-   one failed.
+   front-face one failed (or the back face's best, when the front had none).
 """
 
 from __future__ import annotations
@@ -161,30 +161,34 @@ class ArmPlanner:
             return PlanFailure(
                 reason=f"out of reach: face {dist:.3f} m from the shoulder > reach {kin.reach:.3f} m"
             )
-        poses = self._poses.get(compute_memo_key(robot, face_pos, normal, q0),
-                                self._compute_poses, robot, face_pos, normal, q0)  # fmt: skip
-        poses = [p for p in poses if p.converged]
-        if not poses:
-            return PlanFailure(reason="no joint pose puts the face there (inverse kinematics)")
         failure = None
         # The inputs every pose's strike shares.
         shared = compute_memo_key(robot, q0, dq0, now, t_hit, normal, speed, ready)
-        for pose in poses[: cfg.max_candidates]:
-            yield None
-            q_hit, side = pose.q, pose.side
-            # The torque check depends on the gravity the kinematics has now (read after the
-            # yield: a switch may come between two steps), too.
-            key = (float(kin.arm_models[robot].gravity.linear[2]), *shared, q_hit.tobytes(), side)
-            args = (robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready)
-            result = self._strikes.get(key, self._strike_from_pose, *args)
-            if isinstance(result, JointPlan):
-                return result
-            failure = failure or result
-        assert failure is not None
-        return failure
+        pose_key = compute_memo_key(robot, face_pos, normal, q0)
+        for k, side in enumerate((1.0, -1.0) if cfg.two_sided else (1.0,)):
+            if k:
+                yield None  # The back face only when the front one cannot make the strike.
+            poses = self._poses.get((*pose_key, side), self._compute_poses, robot, face_pos,
+                                    normal, q0, side)  # fmt: skip
+            for pose in [p for p in poses if p.converged][: cfg.max_candidates]:
+                yield None
+                q_hit = pose.q
+                # The torque check depends on the gravity the kinematics has now (read after
+                # the yield: a switch may come between two steps), too.
+                key = (float(kin.arm_models[robot].gravity.linear[2]), *shared, q_hit.tobytes(),
+                       side)  # fmt: skip
+                args = (robot, q0, dq0, now, t_hit, q_hit, side, normal, speed, ready)
+                result = self._strikes.get(key, self._strike_from_pose, *args)
+                if isinstance(result, JointPlan):
+                    return result
+                failure = failure or result
+        return failure or PlanFailure(
+            reason="no joint pose puts the face there (inverse kinematics)"
+        )
 
-    def _compute_poses(self, robot, face_pos, normal, q0):
-        poses = compute_strike_poses(self.kin, robot, face_pos, normal, q0, cfg=self.cfg)
+    def _compute_poses(self, robot, face_pos, normal, q0, side):
+        poses = compute_strike_poses(self.kin, robot, face_pos, normal, q0, cfg=self.cfg,
+                                     sides=(side,))  # fmt: skip
         for pose in poses:  # Remembered: no caller may change them.
             pose.q.flags.writeable = False
         return poses

@@ -56,6 +56,16 @@ class PaddleTracker:
         """Last reference ``(q_d, dq_d, ddq_d)`` of every arm, shape (3, 4, 7) (a view)."""
         return self._ref
 
+    def update_reference(self, plans: Sequence[JointPlan], t: float) -> None:
+        """Set the `reference` of every arm that has a plan in `plans` to the plan at `t` [s],
+        without the targets (a joint-space law's step): the next `update_targets` still
+        computes every arm's targets from its plan."""
+        refs, held = self._arm_refs, self._held
+        for plan in plans:
+            r = plan.robot
+            if held[r] is not plan or t < plan.t_end:  # A written hold stays as it is.
+                plan.sample_into(t, refs[r])
+
     def update_targets(self, plans: Sequence[JointPlan], t: float, targets: PaddleTargets) -> None:
         """Set the targets of every arm that has a plan in `plans` to its reference at `t` [s].
 
