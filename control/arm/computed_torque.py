@@ -25,6 +25,7 @@ from control.arm.osc import NonFiniteControl, compute_nonfinite_message
 from control.linalg import clip
 from sim import NUM_ROBOTS, Physics
 from sim.physics import is_all_finite
+from sim.servos import block_view
 
 
 class ComputedTorque:
@@ -45,6 +46,13 @@ class ComputedTorque:
         limits = np.asarray(physics.cfg.torque_limits, dtype=float)
         self._tau_max = np.broadcast_to(limits, self._tau.shape).copy()
         self._tau_min = -self._tau_max
+        # Views of the arms' entries when their dofs are one run (no gathers on the hot path).
+        d = physics.data
+        views = [block_view(a, self._dof) for a in (self._acc, self._force, d.qfrc_bias,
+                                                    d.qfrc_passive)]  # fmt: skip
+        self._views: list[np.ndarray] | None = None
+        if all(v is not None for v in views):
+            self._views = [v for v in views if v is not None]
 
     def update(self, ddq: np.ndarray) -> np.ndarray:
         """Torques (4, 7) [N m] giving the arms joint accelerations `ddq` (4, 7) [rad/s^2] at the
@@ -55,11 +63,18 @@ class ComputedTorque:
                 reused output array then holds NaN.
         """
         physics = self._physics
-        m, d, dof, tau = physics.model, physics.data, self._dof, self._tau
-        self._acc[dof] = ddq
-        mujoco.mj_mulM(m, d, self._force, self._acc)
-        np.add(self._force[dof], d.qfrc_bias[dof], out=tau)
-        tau -= d.qfrc_passive[dof]
+        m, d, dof, tau, views = physics.model, physics.data, self._dof, self._tau, self._views
+        if views is None:
+            self._acc[dof] = ddq
+            mujoco.mj_mulM(m, d, self._force, self._acc)
+            np.add(self._force[dof], d.qfrc_bias[dof], out=tau)
+            tau -= d.qfrc_passive[dof]
+        else:
+            acc, force, bias, passive = views
+            acc[...] = ddq
+            mujoco.mj_mulM(m, d, self._force, self._acc)
+            np.add(force, bias, out=tau)
+            tau -= passive
         # Checked before the clip, which would turn an infinity into a limit torque.
         if not is_all_finite(self._tau_flat):
             quantities = {
