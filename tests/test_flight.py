@@ -7,7 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from control.ball.flight import build_flight_config, compute_flight
+from control.ball.flight import (
+    build_flight_config,
+    compute_flight,
+    compute_near_set,
+    is_near_point,
+)
 from control.ball.impact import identify_impact_model
 from control.ball.net_replay import ContactReplay
 from sim import ArenaConfig, ContactKind, Physics
@@ -145,3 +150,14 @@ def test_path_samples_are_in_time_order_and_cover_the_horizon(replays):
     assert np.all(np.diff(times) > 0) and times[-1] == pytest.approx(1.0, abs=0.011)
     assert positions.shape == (times.size, 3)
     assert min(p[2] for p in positions) > H  # It bounced rather than passing through the net.
+
+
+def test_the_one_point_near_test_answers_as_the_array_one():
+    cfg = build_flight_config(ArenaConfig())
+    rng = np.random.default_rng(7)
+    # Around the net, rim, legs and ground, where the answers change.
+    pts = np.column_stack([rng.uniform(-0.7, 0.7, 20000), rng.uniform(-0.7, 0.7, 20000),
+                           rng.uniform(-0.05, 0.5, 20000)])  # fmt: skip
+    near = compute_near_set(cfg, pts)
+    assert 0.1 < near.mean() < 0.9
+    assert [is_near_point(cfg, p) for p in pts] == near.tolist()

@@ -90,6 +90,23 @@ def compute_near_set(cfg: FlightConfig, pos: np.ndarray, margin: float | None = 
     return net | rim | legs | ground
 
 
+def is_near_point(cfg: FlightConfig, pos) -> bool:
+    """`compute_near_set` of one ball centre `pos` (3,) [m] with the default margin: the same
+    arithmetic on scalars (the same answer), without the array passes."""
+    x, y, z = float(pos[0]), float(pos[1]), float(pos[2])
+    r, m = cfg.ball_radius, cfg.near_margin
+    if z < r + m:
+        return True
+    rho = np.hypot(x, y)
+    dz = z - cfg.net_height
+    if dz < r + m and (
+        (rho < cfg.surface_radius + r + m and dz > -0.05 - r)
+        or (cfg.net_radius - r - m < rho < cfg.leg_splay * cfg.net_radius + r + m)
+    ):
+        return True
+    return bool(np.hypot(rho - cfg.net_radius, dz) < cfg.rim_radius + r + m)
+
+
 def _xyz(p) -> tuple[float, float, float]:
     return float(p[0]), float(p[1]), float(p[2])
 
@@ -197,7 +214,7 @@ def compute_flight(
                 p_start,
                 v_start,
                 angvel,
-                until=lambda p: not compute_near_set(cfg, p),
+                until=lambda p: not is_near_point(cfg, p),
                 max_steps=max(1, round((t_end - t_start) / dt)),
             )
             for c in result.contacts:

@@ -112,18 +112,20 @@ class ContactReplay:
         contacts: list[ReplayContact] = []
         active: set[str] = set()
         steps = 0
+        m, ball, parts, step = self.model, self._ball_geom, self._parts, mujoco.mj_step
+        pos, before = d.qpos[:3], np.empty(3)
         while steps < max_steps:
-            before = d.qpos[:3].copy()  # The state whose contacts the step finds.
-            mujoco.mj_step(self.model, d)
+            before[:] = pos  # The state whose contacts the step finds.
+            step(m, d)
             steps += 1
-            now = set()
-            for g1, g2 in d.contact.geom[: d.ncon]:
-                other = g2 if g1 == self._ball_geom else g1
-                now.add(self._parts[other])
-            for part in sorted(now - active):
-                contacts.append(ReplayContact(step=steps - 1, kind=_PART_KIND[part], pos=before))
-            active = now
-            if "ground" in now or (not now and until(d.qpos[:3])):
+            n = d.ncon
+            now = {parts[g2 if g1 == ball else g1] for g1, g2 in d.contact.geom[:n].tolist()}
+            if now != active:
+                for part in sorted(now - active):
+                    contacts.append(ReplayContact(step=steps - 1, kind=_PART_KIND[part],
+                                                  pos=before.copy()))  # fmt: skip
+                active = now
+            if "ground" in now or (not now and until(pos)):
                 break
         return ReplayResult(
             steps=steps,
