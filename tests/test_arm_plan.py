@@ -423,10 +423,28 @@ def test_inverse_kinematics_ends_a_seed_that_stops_improving(setup):
     n_plain, err_plain = _frame_calls(kin, 0, *near, IkConfig(**tight, **never))
     assert 1e-7 < err[0] < 1e-4 and abs(err[0] - err_plain[0]) < 1e-5
     assert n_plain == IkConfig().give_up and n_stall < n_plain - 5
-    # Far: the seed stalls out of reach and is given up after `stall_after` iterations.
+    # Far out of reach: never counted as converged, given up by `give_up` at the latest.
     n_stall, err = _frame_calls(kin, 0, *far, IkConfig())
     n_plain, _ = _frame_calls(kin, 0, *far, IkConfig(**never))
-    assert err[0] > 1.0 and n_stall <= IkConfig().stall_after + 1 < n_plain == IkConfig().give_up
+    assert err[0] > 1.0 and n_stall <= n_plain == IkConfig().give_up
+
+
+def test_inverse_kinematics_does_not_give_up_a_seed_turning_its_paddle_over(setup):
+    from control.arm.ik import IkConfig
+
+    _, kin, _ = setup
+    pos, rot = kin.compute_paddle_transform(0, kin.ready_q)
+    rng = np.random.default_rng(1)
+    for _ in range(10):  # The tenth of these: the face turned nearly over, 5 cm away.
+        normal = -rot[:, 2] + rng.normal(0.0, 0.3, 3)
+        face = pos + rng.normal(0.0, 0.05, 3)
+    normal /= np.linalg.norm(normal)
+    case = (np.array([face]), np.array([normal]), np.array([kin.ready_q]))
+    _, err = _frame_calls(kin, 0, *case, IkConfig())
+    assert err[0] < 1e-3  # Reached (within the planner's 2 mm).
+    # Its error shrinks slowly while it turns: counted as stalled whatever it moved, it is lost.
+    _, err = _frame_calls(kin, 0, *case, IkConfig(stall_step=math.inf))
+    assert err[0] > 0.05
 
 
 def test_the_back_face_is_solved_only_when_the_front_face_cannot_make_the_strike(setup):

@@ -59,9 +59,13 @@ class IkConfig:
     """Lever that turns the normal's angle error into the residual's length [m/rad]."""
     stall_ratio: float = 0.9
     """A seed whose error (position and normal, squared) shrinks to no less than this fraction
-    of the last iteration's has gone as far as it goes: within `near_pos` and `near_angle` it
-    counts as converged (the damping and the secondary objective hold it a little off the
-    tolerances); farther, after `stall_after` iterations, it is given up."""
+    of the last iteration's while its joints moved less than `stall_step` has gone as far as it
+    goes: within `near_pos` and `near_angle` it counts as converged (the damping and the
+    secondary objective hold it a little off the tolerances); farther, after `stall_after`
+    iterations, it is given up."""
+    stall_step: float = 0.05
+    """Largest joint change of the last iteration of a seed that stalls [rad] (a seed turning
+    its paddle over at `max_step` per iteration is still on its way)."""
     stall_after: int = 8
     """Iterations before a far seed that stalls is given up."""
     near_pos: float = 1e-3
@@ -134,7 +138,8 @@ def compute_pose_ik(
     e_sq = np.empty((rows, 6))
     tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
     near_pos, near_n = cfg.near_pos**2, cfg.near_angle**2
-    last = np.full(rows, np.inf)  # Each seed's squared error at the last iteration.
+    last = np.full(rows, np.inf)  # Each seed's squared error at the last iteration,
+    moved = np.full(rows, np.inf)  # and its largest joint change then.
     max_step = cfg.max_step
     settle = np.zeros(rows, dtype=int)
     active = np.ones(rows, dtype=bool)
@@ -152,7 +157,7 @@ def compute_pose_ik(
         sub(normal, n, out=e_rot)
         sq = add_reduce(np.multiply(e, e, out=e_sq).reshape(rows, 2, 3), axis=2)
         total = sq[:, 0] + sq[:, 1]
-        stalled = total >= cfg.stall_ratio * last
+        stalled = (total >= cfg.stall_ratio * last) & (moved < cfg.stall_step)
         last = total
         near = (sq[:, 0] < near_pos) & (sq[:, 1] < near_n)
         settle += (((sq[:, 0] < tol_pos) & (sq[:, 1] < tol_n)) | (near & stalled)) & active
@@ -180,6 +185,7 @@ def compute_pose_ik(
         step = secondary + (a_t @ task[:, :, None])[:, :, 0]
         biggest = max_reduce(np.abs(step), axis=1)
         step *= np.where(biggest > max_step, max_step / biggest, 1.0)[:, None]  # (x 1 is exact)
+        moved = np.minimum(biggest, max_step)
         np.copyto(q, clip(q + step, lo, hi), where=active[:, None])
     pos_err, angle = np.empty(rows), np.empty(rows)
     for row in range(rows):
