@@ -184,9 +184,10 @@ class TouchPlanner:
         """The touch of the first of `eligible` to reach the ball (no earlier than `not_before`
         [s], e.g. the net contact an opponent must wait for), planned step by step.
 
-        Yields ``None`` once the target is chosen, between the parts of each arm plan
-        (`ArmPlanner.plan_strike_steps`, a few ms each) and after each arm plan that failed, and
-        the `PlannedTouch` when one works; ends without one
+        Yields ``None`` once the target is chosen, after each strike try without a strike
+        solution, between the parts of each arm plan (`ArmPlanner.plan_strike_steps`, a few ms
+        each) and after each arm plan that failed, and the `PlannedTouch` when one works; ends
+        without one
         when nothing works. A caller may run one step per tick, so that planning never holds a
         tick for long. `plans`: the arms' current joint plans (a pass's partner is checked from
         where its plan has it when the pass leaves; default: where it is now, at rest).
@@ -230,7 +231,8 @@ class TouchPlanner:
         plans,
     ) -> Iterator[PlannedTouch | None]:
         """`robot`'s strike with `intent` no earlier than `earliest` [s], trying delays and flight
-        times: ``None`` after each failed arm plan, then the touch if one works."""
+        times: ``None`` after each try without a strike and each failed arm plan, then the touch
+        if one works."""
         now = obs.time
         if intent != _PASS:
             rest = ()  # A spike ends the possession's plan.
@@ -260,6 +262,7 @@ class TouchPlanner:
             )  # fmt: skip
             if isinstance(strike, NoStrike):
                 self.failures[f"{intent.value}: {strike.reason}"] += 1
+                yield None  # A few ms each: several in a row would hold one tick for long.
                 continue
             plan = yield from self._plan_arm(robot, q, dq, now, strike)
             if isinstance(plan, PlanFailure):
