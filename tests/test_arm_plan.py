@@ -467,5 +467,6 @@ def test_the_back_face_is_solved_only_when_the_front_face_cannot_make_the_strike
 
     planner._compute_poses = front_fails
     plan = planner.plan_strike(0, kin.ready_q, np.zeros(7), now=0.0, **s)
-    assert solved == [1.0, -1.0]  # Here the back face cannot be placed either.
-    assert isinstance(plan, PlanFailure) and "inverse kinematics" in plan.reason
+    assert solved == [1.0, -1.0]
+    # Here the back face cannot make it either (its pose turns the wrist too far in 0.5 s).
+    assert isinstance(plan, PlanFailure) and "joint 7" in plan.reason
