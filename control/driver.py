@@ -10,7 +10,8 @@ At the control rate (`ControlRate`: every 10th physics step, 100 Hz; between ``m
             --OperationalSpaceController--> joint torques tau (4, 7)
 
 - otherwise (the moves to, from and between strikes), joint-space computed torque on the plans
-  from MuJoCo's own dynamics (`control.arm.computed_torque`): ``tau = M(q) ddq_d + h(q, dq)``,
+  from MuJoCo's own dynamics (`control.arm.computed_torque`): ``tau = M(q) ddq_d + h(q, dq)``
+  (less the passive joint forces),
   the feedback coming from the joint servos below; a fraction of the cost.
 
 Between two computations there is joint feedback at every physics step inside MuJoCo
@@ -36,7 +37,6 @@ holding the joints where they are) until the next control step, and the failure 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -98,7 +98,8 @@ class ArmDriver:
         self.joint = ComputedTorque(physics)
         """The joint-space law of the moves between strikes."""
         window = self.rate.osc_window if self.rate.servo else None
-        self._window = (math.inf, math.inf) if window is None else window
+        self._window = window or (0.0, 0.0)
+        self._always_osc = window is None
         self.plans: Sequence[JointPlan] = ()
         """The plans the arms follow (set by the match after every decision)."""
         self.fault: str | None = None
@@ -136,12 +137,14 @@ class ArmDriver:
     def is_striking(self, t: float) -> bool:
         """Whether any arm's strike contact is within `ControlRate.osc_window` of `t` [s] (then
         the operational-space law runs)."""
+        if self._always_osc:
+            return True
         before, after = self._window
         for plan in self.plans:
             t_hit = plan.t_hit
             if t_hit is not None and t_hit - before <= t <= t_hit + after:
                 return True
-        return before == math.inf
+        return False
 
     def _update_servo_refs(self) -> np.ndarray:
         """The servos' references from the tracker's plan reference, ramping until the next
