@@ -95,12 +95,6 @@ def _normal_error(n: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
     return axis * (angle / sin), angle
 
 
-# Entries (row-major index) of the skew matrix [n]x with n's component and sign at each.
-_SKEW_TO = np.array([1, 2, 3, 5, 6, 7])
-_SKEW_FROM = np.array([2, 1, 2, 0, 1, 0])
-_SKEW_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
-
-
 def compute_pose_ik(
     kin: ArenaKinematics,
     robot: int,
@@ -111,88 +105,120 @@ def compute_pose_ik(
     q_ref: np.ndarray,
     cfg: IkConfig,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Solutions from several seeds at once: joints (B, 7) [rad], position errors (B,) [m] and
-    normal errors (B,) [rad].
+    """Solutions from several seeds: joints (B, 7) [rad], position errors (B,) [m] and normal
+    errors (B,) [rad].
 
-    Each row is solved as on its own (the same arithmetic, so the same result bit for bit): a
-    row stops after its own convergence plus `IkConfig.settle_iterations`, or after
-    `IkConfig.iterations`. Inputs are trusted (checked by the caller): `face_pos` (B, 3) [m],
-    unit `normal` (B, 3), `q_seed` (B, 7) and `q_ref` (7,) [rad].
+    Each row is solved on its own (`_solve_row`): it stops after its own convergence plus
+    `IkConfig.settle_iterations`, or after `IkConfig.iterations`. Inputs are trusted (checked by
+    the caller): `face_pos` (B, 3) [m], unit `normal` (B, 3), `q_seed` (B, 7) and `q_ref` (7,)
+    [rad].
     """
     lo, hi = kin.lower + cfg.limit_margin, kin.upper - cfg.limit_margin
-    zone_lo, zone_hi = kin.lower + cfg.limit_zone, kin.upper - cfg.limit_zone
+    zone = (kin.lower + cfg.limit_zone, kin.upper - cfg.limit_zone)
     inv_speed = 1.0 / kin.speed_limits
     weight = (kin.speed_limits.min() * inv_speed) ** 2 * (cfg.null_gain / (1.0 + cfg.minmax_gain))
-    push_gain, minmax_gain = cfg.null_gain * cfg.limit_weight, cfg.minmax_gain
+    damp = cfg.damping * np.eye(6)
     rows = len(q_seed)
     q = clip(q_seed, lo, hi)
-    damp = cfg.damping * np.eye(6)
-    a = np.empty((rows, 6, NQ))
-    a_pos, a_rot = a[:, :3], a[:, 3:]
-    jac = np.empty((rows, 6, NQ))
-    p, n = np.empty((rows, 3)), np.empty((rows, 3))
-    e = np.empty((rows, 6))
-    e_pos, e_rot = e[:, :3], e[:, 3:]
-    skew = np.zeros((rows, 3, 3))
-    skew_flat, skew_entries = skew.reshape(rows, 9), np.empty((rows, 6))
-    e_sq = np.empty((rows, 6))
-    tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
-    near_pos, near_n = cfg.near_pos**2, cfg.near_angle**2
-    last = np.full(rows, np.inf)  # Each seed's squared error at the last iteration,
-    moved = np.full(rows, np.inf)  # and its largest joint change then.
-    max_step = cfg.max_step
-    settle = np.zeros(rows, dtype=int)
-    active = np.ones(rows, dtype=bool)
-    sub, mm = np.subtract, np.matmul
-    # The reductions behind ndarray.sum and .max, without their Python wrappers.
-    add_reduce, max_reduce = np.add.reduce, np.maximum.reduce
-    frame = kin.compute_paddle_frame
-    for it in range(cfg.iterations):
-        if it == cfg.give_up:
-            active &= settle > 0
-        for i in np.flatnonzero(active).tolist():  # Python ints: the cheapest indexing.
-            p[i], rot, jac[i] = frame(robot, q[i])
-            n[i] = rot[:, 2]
-        sub(face_pos, p, out=e_pos)
-        sub(normal, n, out=e_rot)
-        sq = add_reduce(np.multiply(e, e, out=e_sq).reshape(rows, 2, 3), axis=2)
-        total = sq[:, 0] + sq[:, 1]
-        stalled = (total >= cfg.stall_ratio * last) & (moved < cfg.stall_step)
-        last = total
-        near = (sq[:, 0] < near_pos) & (sq[:, 1] < near_n)
-        settle += (((sq[:, 0] < tol_pos) & (sq[:, 1] < tol_n)) | (near & stalled)) & active
-        if it >= cfg.stall_after:
-            active &= (settle > 0) | ~stalled
-        active &= settle <= cfg.settle_iterations
-        if not active.any():
-            break
-        # d n / dq = (J_w columns) x n = -[n]x J_w.
-        np.multiply(n[:, _SKEW_FROM], _SKEW_SIGN, out=skew_entries)
-        skew_flat[:, _SKEW_TO] = skew_entries
-        a_pos[...] = jac[:, :3]
-        mm(skew, jac[:, 3:], out=a_rot)
-        # max(zone_lo - q, 0) - max(q - zone_hi, 0), exactly (zone_hi - q = -(q - zone_hi)).
-        push = clip(q, zone_lo, zone_hi)
-        push -= q
-        to_ref = q_ref - q
-        r = np.abs(to_ref) * inv_speed
-        r /= max_reduce(r, axis=1, keepdims=True) + 1e-9
-        secondary = weight * (1.0 + minmax_gain * r**4) * to_ref
-        secondary += push_gain * push
-        # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
-        a_t = a.transpose(0, 2, 1)
-        task = solve_linear(a @ a_t + damp, e - (a @ secondary[:, :, None])[:, :, 0])
-        step = secondary + (a_t @ task[:, :, None])[:, :, 0]
-        biggest = max_reduce(np.abs(step), axis=1)
-        step *= np.where(biggest > max_step, max_step / biggest, 1.0)[:, None]  # (x 1 is exact)
-        moved = np.minimum(biggest, max_step)
-        np.copyto(q, clip(q + step, lo, hi), where=active[:, None])
     pos_err, angle = np.empty(rows), np.empty(rows)
     for row in range(rows):
+        q[row] = _solve_row(
+            kin, robot, face_pos[row], normal[row], q[row], q_ref,
+            limits=(lo, hi), zone=zone, inv_speed=inv_speed, weight=weight, damp=damp, cfg=cfg,
+        )  # fmt: skip
         p_row, rot = kin.compute_paddle_transform(robot, q[row])
         pos_err[row] = np.linalg.norm(face_pos[row] - p_row)
         angle[row] = _normal_error(rot[:, 2], normal[row])[1]
     return q, pos_err, angle
+
+
+def _solve_row(
+    kin: ArenaKinematics,
+    robot: int,
+    goal_p: np.ndarray,
+    goal_n: np.ndarray,
+    q: np.ndarray,
+    q_ref: np.ndarray,
+    *,
+    limits: tuple[np.ndarray, np.ndarray],
+    zone: tuple[np.ndarray, np.ndarray],
+    inv_speed: np.ndarray,
+    weight: np.ndarray,
+    damp: np.ndarray,
+    cfg: IkConfig,
+) -> np.ndarray:
+    """The joints (7,) that one seed `q` (inside `limits`) reaches for face centre `goal_p` and
+    normal `goal_n`: the iteration of the module docstring with `IkConfig`'s stopping rules.
+    `weight` is the travel term's per-joint weight, `damp` ``lambda I`` (6, 6)."""
+    lo, hi = limits
+    zone_lo, zone_hi = zone
+    push_gain, minmax_gain, max_step = (
+        cfg.null_gain * cfg.limit_weight,
+        cfg.minmax_gain,
+        cfg.max_step,
+    )
+    tol_pos, tol_n = cfg.pos_tolerance**2, cfg.angle_tolerance**2
+    near_pos, near_n = cfg.near_pos**2, cfg.near_angle**2
+    a = np.empty((6, NQ))
+    a_pos, a_rot = a[:3], a[3:]
+    e = np.empty(6)
+    e_pos, e_rot = e[:3], e[3:]
+    skew = np.zeros((3, 3))  # -[n]x, so that d n / dq = (J_w columns) x n = skew J_w.
+    sub, absolute, max_reduce = np.subtract, np.abs, np.maximum.reduce
+    frame = kin.compute_paddle_frame
+    last = moved = math.inf  # The squared error at the last iteration, and its joint change.
+    settle = 0  # Iterations since convergence.
+    for it in range(cfg.iterations):
+        if it == cfg.give_up and not settle:
+            break
+        p, rot, jac = frame(robot, q)
+        n = rot[:, 2]
+        sub(goal_p, p, out=e_pos)
+        sub(goal_n, n, out=e_rot)
+        e0, e1, e2, e3, e4, e5 = e.tolist()
+        sq_pos, sq_n = e0 * e0 + e1 * e1 + e2 * e2, e3 * e3 + e4 * e4 + e5 * e5
+        total = sq_pos + sq_n
+        stalled = total >= cfg.stall_ratio * last and moved < cfg.stall_step
+        last = total
+        if (sq_pos < tol_pos and sq_n < tol_n) or (sq_pos < near_pos and sq_n < near_n and stalled):
+            settle += 1
+        elif it >= cfg.stall_after and stalled and not settle:
+            break
+        if settle > cfg.settle_iterations:
+            break
+        n0, n1, n2 = n.tolist()
+        skew[0, 1], skew[0, 2], skew[1, 2] = n2, -n1, n0
+        skew[1, 0], skew[2, 0], skew[2, 1] = -n2, n1, -n0
+        a_pos[...] = jac[:3]
+        np.matmul(skew, jac[3:], out=a_rot)
+        # max(zone_lo - q, 0) - max(q - zone_hi, 0), exactly (zone_hi - q = -(q - zone_hi)).
+        push = clip(q, zone_lo, zone_hi)
+        push -= q
+        push *= push_gain
+        to_ref = q_ref - q
+        r = absolute(to_ref)
+        r *= inv_speed
+        r /= max_reduce(r).item() + 1e-9
+        secondary = r**4
+        secondary *= minmax_gain
+        secondary += 1.0
+        secondary *= weight
+        secondary *= to_ref
+        secondary += push
+        # dq = s + A^T (A A^T + lambda)^-1 (e - A s): the task step plus s projected on A's null space.
+        gram = a @ a.T
+        gram += damp
+        e -= a @ secondary
+        step = solve_linear(gram, e) @ a
+        step += secondary
+        biggest = max_reduce(absolute(step)).item()
+        if biggest > max_step:
+            step *= max_step / biggest
+            biggest = max_step
+        moved = biggest
+        step += q
+        q = clip(step, lo, hi)
+    return q
 
 
 def compute_seeds(kin: ArenaKinematics, robot: int, face_pos: np.ndarray, q0: np.ndarray) -> list:
