@@ -157,10 +157,12 @@ class Match:
         anything raised on the way voids the rally like a blow-up (the substeps taken until
         then counted by the time)."""
         start = self.physics.time
+        # In a dead ball the referee reads no contact (`update_referee`), so none is classified.
+        track = self.referee.phase not in (Phase.DEAD_BALL, Phase.GAME_OVER)
         try:
             return self.physics.step(n, control=self.driver.compute_torques,
                                      period=self.driver.rate.period, until_event=until_event,
-                                     halt=self._control_failed)  # fmt: skip
+                                     halt=self._control_failed, track=track)  # fmt: skip
         except Exception as exc:
             log.exception("physics step failed")
             dt = self.physics.model.opt.timestep

@@ -66,7 +66,9 @@ class ContactTracker:
     """Turns the contact list of each substep into begin/end events of the ball's contacts."""
 
     def __init__(self, model: mujoco.MjModel) -> None:
-        self._kinds, self._robots = build_geom_table(model)
+        kinds, robots = build_geom_table(model)
+        # Per geom: the (kind, robot) key of a contact with the ball, as Python ints.
+        self._keys = list(zip(kinds.tolist(), robots.tolist()))
         self._ball_geom = model.geom(BALL).id
         self._ball_body = model.body(BALL).id
         self.active: frozenset[tuple[int, int]] = frozenset()
@@ -82,11 +84,12 @@ class ContactTracker:
             return
         now = set()
         if data.ncon:
-            geoms = data.contact.geom
-            for g1, g2 in geoms:
-                other = g2 if g1 == self._ball_geom else g1 if g2 == self._ball_geom else -1
-                if other >= 0:
-                    now.add((int(self._kinds[other]), int(self._robots[other])))
+            ball, keys = self._ball_geom, self._keys
+            for g1, g2 in data.contact.geom.tolist():
+                if g1 == ball:
+                    now.add(keys[g2])
+                elif g2 == ball:
+                    now.add(keys[g1])
         if now == self.active:
             return
         pos = tuple(float(x) for x in data.xpos[self._ball_body])

@@ -185,6 +185,7 @@ class Physics:
         period: int = 1,
         until_event: bool = False,
         halt: Callable[[], bool] | None = None,
+        track: bool = True,
     ) -> StepResult:
         """Advance `n` substeps; never raises on a physics blow-up.
 
@@ -207,6 +208,11 @@ class Physics:
                 the caller can act on them at once: `StepResult.substeps` says how many ran).
             halt: Called after each substep that ran `control`; ``True`` ends the call there
                 (a controller that failed, for instance).
+            track: Classify the ball's contacts into events. ``False`` (a stretch whose contacts
+                nobody reads, a dead ball's): no events; every run of substeps without control
+                is taken in one MuJoCo call, contacts or not, and checked at its end (a blow-up
+                inside it is found there); the contact bookkeeping is brought up to date at the
+                end of the call. The state is the same as with tracking, bit for bit.
         """
         m, d = self.model, self.data
         warnings = self._warnings[_BAD]  # A view: the counters of MuJoCo's bad-state warnings.
@@ -215,13 +221,21 @@ class Physics:
         update = self._tracker.update
         ctrl = self._ctrl_view
         step, step1, step2 = mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
-        qpos, qvel, vel, max_sq = self._qpos, self._qvel, self._ball_lin_vel, self._max_speed_sq
+        check = self._check_state
         index = round(d.time * self._steps_per_s)  # The substep's index (its time / timestep).
         halted = False
         tracker = self._tracker
         k = solo = 0  # Before substep `solo`, no run is stepped in one call (one just failed).
         while k < n:
             plain = control is None or (index + k) % period
+            if plain and not track:
+                run = n - k if control is None else min(n - k, period - (index + k) % period)
+                step(m, d, run)
+                k += run
+                why = check(warnings, before)
+                if why is not None:
+                    return compute_diverged(events, k - 1, why)
+                continue
             if plain and k >= solo and not tracker.active:
                 quiet = n - k if control is None else min(n - k, period - (index + k) % period)
                 if quiet > 1:
@@ -240,23 +254,35 @@ class Physics:
                     ctrl[...] = control()
                 step2(m, d)
                 halted = halt is not None and halt()  # The checks below still come first.
-            update(d, events, t)
-            if warnings.tobytes() != before:
-                return compute_diverged(events, k, "MuJoCo reported NaN or unstable state")
-            if not (is_all_finite(qpos) and is_all_finite(qvel)):
-                return compute_diverged(events, k, "non-finite state")
-            if vel.dot(vel) > max_sq:  # Near or over the limit: the exact test.
-                speed = float(np.linalg.norm(vel))
-                if speed > self.cfg.max_ball_speed:
-                    return compute_diverged(events, k, f"ball speed {speed:.1f} m/s")
+            if track:
+                update(d, events, t)
+            why = check(warnings, before)
+            if why is not None:
+                return compute_diverged(events, k, why)
             k += 1
             if until_event and events:  # The first substep with events (none before it).
                 return StepResult(events=tuple(events), substeps=k)
             if halted:
                 return StepResult(events=tuple(events), substeps=k)
+        if not track:
+            tracker.update(d, [], d.time)  # The contacts of the last substep, no events.
         if events:
             return StepResult(events=tuple(events), substeps=n)
         return self._quiet.get(n) or self._quiet.setdefault(n, StepResult(events=(), substeps=n))
+
+    def _check_state(self, warnings: np.ndarray, before: bytes) -> str | None:
+        """Why the state is bad (`step`'s checks), or ``None``; `before`: the bad-state warning
+        counters' bytes at the start."""
+        if warnings.tobytes() != before:
+            return "MuJoCo reported NaN or unstable state"
+        if not (is_all_finite(self._qpos) and is_all_finite(self._qvel)):
+            return "non-finite state"
+        vel = self._ball_lin_vel
+        if vel.dot(vel) > self._max_speed_sq:  # Near or over the limit: the exact test.
+            speed = float(np.linalg.norm(vel))
+            if speed > self.cfg.max_ball_speed:
+                return f"ball speed {speed:.1f} m/s"
+        return None
 
     def _step_untouched(self, n: int) -> bool:
         """Take `n` substeps without control in one MuJoCo call, when that changes nothing.

@@ -56,6 +56,22 @@ def test_same_seed_gives_the_same_events_and_state(played):
     assert np.array_equal(_state(again), _state(played))
 
 
+def test_dead_balls_stepped_without_contact_events_play_as_if_tracked(played, monkeypatch):
+    untracked = []
+    step = played.physics.step.__func__
+
+    def tracked_step(self, *args, track=True, **kwargs):
+        untracked.append(not track)
+        return step(self, *args, track=True, **kwargs)
+
+    monkeypatch.setattr(type(played.physics), "step", tracked_step)
+    again = Match(MatchConfig(seed=3))
+    _run(again, 15.0)
+    assert any(untracked) and not all(untracked)  # The match asked for both, got tracking.
+    assert again.events == played.events
+    assert np.array_equal(_state(again), _state(played))
+
+
 def test_other_seed_gives_another_game(played):
     other = Match(MatchConfig(seed=4))
     _run(other, 3.0)

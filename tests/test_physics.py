@@ -67,6 +67,29 @@ def test_blow_up_inside_a_run_is_reported_at_its_substep_as_one_at_a_time(physic
     assert np.array_equal(physics.data.warning.number, solo_warnings)  # Counted once, not twice.
 
 
+def test_untracked_steps_equal_tracked_ones_without_events_and_end_with_the_contacts_known(
+    physics,
+):
+    pd = JointPD(physics)
+    pd.target[:, 0] += 0.4
+    physics.set_ball((0.05, 0.0, 0.8), vel=(0.3, 0.2, 0.0))  # Bounces, then rolls on the ground.
+    snap = physics.snapshot()
+    tracked, solo_events = _run(physics, pd, 2500, period=10)
+    active = physics._tracker.active
+    physics.restore(snap)
+    result = physics.step(2500, control=pd.compute, period=10, track=False)
+    assert solo_events and result.events == () and result.diverged is None
+    assert result.substeps == 2500
+    assert np.array_equal(np.concatenate([physics.data.qpos, physics.data.qvel]), tracked[-1])
+    assert active and physics._tracker.active == active  # Resting on something: still known.
+
+
+def test_a_blow_up_in_untracked_steps_is_reported(physics):
+    physics.data.qvel[physics.dof_idx[1, 2]] = 1e3  # Diverges a few substeps later.
+    result = physics.step(20, track=False)
+    assert result.diverged is not None and result.substeps == 20
+
+
 def test_restore_then_same_controls_reproduce_the_trajectory_bit_for_bit(physics):
     pd = JointPD(physics)
     pd.target[:, 0] += 0.4  # The arms swing, so the state is far from a rest point.
