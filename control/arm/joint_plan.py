@@ -283,12 +283,16 @@ def compute_limit_violation(
     if ratio[k, j] > speed_margin + 1e-6:
         return f"speed: joint {j + 1} at {ratio[k, j]:.0%} of its limit"
     limit = kin.torque_limits * torque_margin
+    taus = np.empty_like(q)
     for k, tau in enumerate(kin.compute_inverse_dynamics_rows(plan.robot, q, dq, ddq)):
-        over = np.abs(tau) / limit
-        j = int(np.argmax(over))
-        if over[j] > 1.0:
-            return (
-                f"torque: joint {j + 1} needs {abs(tau[j]):.1f} N m > {limit[j]:.1f} N m "
-                f"at t = {times[k] - plan.t_start:.2f} s"
-            )
+        taus[k] = tau
+    over = np.abs(taus) / limit
+    bad = np.flatnonzero(over.max(axis=1) > 1.0)
+    if bad.size:  # The first sample over a limit, and its joint most over it.
+        k = int(bad[0])
+        j = int(np.argmax(over[k]))
+        return (
+            f"torque: joint {j + 1} needs {abs(taus[k, j]):.1f} N m > {limit[j]:.1f} N m "
+            f"at t = {times[k] - plan.t_start:.2f} s"
+        )
     return ""
