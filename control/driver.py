@@ -1,18 +1,18 @@
 """The arm driver: the four arms' current joint plans turned into joint torques at the control rate.
 
 At the control rate (`ControlRate`: every 10th physics step, 100 Hz; between ``mj_step1`` and
-``mj_step2``, see `sim.Physics.step`), one of two laws, for all four arms at once:
+``mj_step2``, see `sim.Physics.step`), one of two laws for each arm:
 
-- near a strike's contact (`ControlRate.osc_window`: from 0.25 s before any arm's contact to
-  0.05 s after it), operational-space control of the paddles::
+- near the arm's own strike contact (`ControlRate.osc_window`: from 0.25 s before its contact to
+  0.05 s after it), operational-space control of its paddle::
 
-      plans --PaddleTracker--> paddle targets (pose, velocity, acceleration, posture)
-            --OperationalSpaceController--> joint torques tau (4, 7)
+      plan --PaddleTracker--> paddle target (pose, velocity, acceleration, posture)
+           --OperationalSpaceController--> joint torques tau (7,)
 
-- otherwise (the moves to, from and between strikes), joint-space computed torque on the plans
-  from MuJoCo's own dynamics (`control.arm.computed_torque`): ``tau = M(q) ddq_d + h(q, dq)``
-  (less the passive joint forces),
-  the feedback coming from the joint servos below; a fraction of the cost.
+- otherwise (the moves to, from and between strikes, and every other arm while one strikes),
+  joint-space computed torque on the plans from MuJoCo's own dynamics
+  (`control.arm.computed_torque`): ``tau = M(q) ddq_d + h(q, dq)`` (less the passive joint
+  forces), the feedback coming from the joint servos below; a fraction of the cost.
 
 Between two computations there is joint feedback at every physics step inside MuJoCo
 (`sim.servos.JointServos`): each joint's servo references start at the plan's reference
@@ -65,9 +65,10 @@ class ControlRate:
     """Joint servos inside MuJoCo hold the arms to their plans between two computations of the
     law (else its torques are held as they are)."""
     osc_window: tuple[float, float] | None = (0.25, 0.05)
-    """Operational-space control from this long before any arm's strike contact to this long
-    after it [s], joint-space computed torque otherwise; ``None``: operational-space control at
-    every control step (always so without `servo`, whose feedback computed torque needs)."""
+    """Operational-space control of an arm from this long before its strike contact to this long
+    after it [s], joint-space computed torque otherwise; ``None``: operational-space control of
+    every arm at every control step (always so without `servo`, whose feedback computed torque
+    needs)."""
 
     def __post_init__(self) -> None:
         check_count("period", self.period, 1, 50)
@@ -92,6 +93,9 @@ class ArmDriver:
         self.kin = ArenaKinematics(physics.model, physics.cfg)
         """Pinocchio model of the four arms (shared with the planner, which runs between ticks)."""
         self.osc = OperationalSpaceController(self.kin, osc)
+        """The law of all four arms (at every control step, without a window)."""
+        self.arm_oscs = [OperationalSpaceController(self.kin, osc, r) for r in range(NUM_ROBOTS)]
+        """The law of each arm alone (around its strike contact)."""
         self.targets = self.osc.build_targets()
         """Paddle targets of the last control step."""
         self.tracker = PaddleTracker(self.kin)
@@ -117,34 +121,40 @@ class ArmDriver:
         physics = self.physics
         t = physics.data.time
         try:
-            tracker = self.tracker
-            if self.is_striking(t):
-                tracker.update_targets(self.plans, t, self.targets)
+            tracker, plans = self.tracker, self.plans
+            if self._always_osc:
+                tracker.update_targets(plans, t, self.targets)
                 tau = self.osc.update_from_physics(physics, self.targets)
                 if self.rate.servo:  # The servos correct the arm's drift until the next step.
                     refs = self._update_servo_refs()
                     np.subtract(tau, physics.servos.compute_torques(refs, self.osc.state), out=tau)
-            else:
-                tracker.update_reference(self.plans, t)
-                tau = self.joint.update(tracker.reference[2])
-                self._update_servo_refs()  # The servos are the feedback on the plans.
+                return tau
+            tracker.update_reference(plans, t)
+            tau = self.joint.update(tracker.reference[2])
+            refs = self._update_servo_refs()  # The servos are the feedback on the plans.
+            for robot in self.compute_striking(t):
+                osc = self.arm_oscs[robot]
+                tracker.update_targets(plans, t, self.targets, (robot,))
+                tau[robot] = osc.update_from_physics(physics, self.targets)[0]
+                # Its servo corrects the arm's drift from the law's torque until the next step.
+                tau[robot] -= physics.servos.compute_torques(refs, osc.state)[robot]
             return tau
         except Exception as exc:  # The match voids the rally; the arms are held meanwhile.
             if self.fault is None:
                 self.fault = f"{type(exc).__name__}: {exc}"
             return self.compute_hold_torques()
 
-    def is_striking(self, t: float) -> bool:
-        """Whether any arm's strike contact is within `ControlRate.osc_window` of `t` [s] (then
-        the operational-space law runs)."""
+    def compute_striking(self, t: float) -> list[int]:
+        """The arms under operational-space control at `t` [s]: all four without a window,
+        else those whose strike contact is within `ControlRate.osc_window` of `t`."""
         if self._always_osc:
-            return True
+            return list(range(NUM_ROBOTS))
         before, after = self._window
-        for plan in self.plans:
-            t_hit = plan.t_hit
-            if t_hit is not None and t_hit - before <= t <= t_hit + after:
-                return True
-        return False
+        return [
+            plan.robot
+            for plan in self.plans
+            if plan.t_hit is not None and plan.t_hit - before <= t <= plan.t_hit + after
+        ]
 
     def _update_servo_refs(self) -> np.ndarray:
         """The servos' references from the tracker's plan reference, ramping until the next

@@ -8,9 +8,14 @@ Each arm is the Panda of the `example-robot-data` URDF with its fingers locked
 paddle), its armature and the paddle frame are read from the MjModel, so Pinocchio's kinematics
 and dynamics equal MuJoCo's. Two kinds of model are built:
 
-- one 7-DoF model per arm (`ArenaKinematics.arm_models`), for planning and tests;
-- one 28-DoF model holding all four arms as four branches of the universe, so that a control step
-  costs a few Pinocchio calls for all arms together (`ArenaKinematics.update_dynamics`).
+- one 7-DoF model per arm (`ArenaKinematics.arm_models`), a branch of the universe at its base;
+- two Pinocchio data per arm: one for planning and tests (the one-arm methods), one for the
+  control hot path (`ArenaKinematics.update_dynamics`, `update_kinematics`), so that planning
+  spread over ticks never finds its results overwritten by a control step.
+
+The hot path fills (4, ...) buffers arm by arm: a few Pinocchio calls on the 7-DoF model cost
+about a fifth of the same calls on one 28-DoF model of all four arms, with the same numbers (the
+branches of such a model never mix).
 """
 
 from __future__ import annotations
@@ -133,11 +138,7 @@ class ArenaKinematics:
             self._arm_frames.append(_add_arm(model, panda, mj_model, robot, cfg.armature))
             self.arm_models.append(model)
         self._arm_datas = [m.createData() for m in self.arm_models]
-        self.model = pin.Model()
-        self._frames = [
-            _add_arm(self.model, panda, mj_model, r, cfg.armature) for r in range(NUM_ROBOTS)
-        ]
-        self.data = self.model.createData()
+        self._control_datas = [m.createData() for m in self.arm_models]  # The hot path's.
         self.lower = self.arm_models[0].lowerPositionLimit.copy()
         self.upper = self.arm_models[0].upperPositionLimit.copy()
         self.speed_limits = self.arm_models[0].velocityLimit.copy()
@@ -145,6 +146,9 @@ class ArenaKinematics:
         dofs = [mj_model.joint(f"{robot_prefix(0)}{j}").dofadr[0] for j in ARM_JOINTS]
         self.damping = mj_model.dof_damping[dofs].copy()
         self.gravity = float(cfg.gravity)
+        """Gravity's magnitude [m/s^2]."""
+        self.gravity_on = True
+        """Whether the models have gravity (`update_gravity`)."""
         self.shoulders = np.zeros((NUM_ROBOTS, 3))
         """World position of each arm's shoulder (joint 2 axis), shape (4, 3) [m]."""
         for robot, (model, data) in enumerate(zip(self.arm_models, self._arm_datas)):
@@ -154,17 +158,12 @@ class ArenaKinematics:
         """Largest distance from shoulder to paddle centre over random joint vectors [m]."""
         # Hot-path buffers (see `update_dynamics`).
         n = NUM_ROBOTS
-        blocks = np.arange(n)[:, None, None] * NQ
-        rows, cols = np.arange(NQ)[None, :, None], np.arange(NQ)[None, None, :]
-        self._minv_idx = ((blocks + rows) * n * NQ + blocks + cols).reshape(-1)
-        self._slices = [slice(NQ * i, NQ * (i + 1)) for i in range(n)]
         self._all_arms = tuple(range(n))
-        self._zero_acc = np.zeros(n * NQ)
+        self._zero_acc = np.zeros(NQ)
         self.minv = np.zeros((n, NQ, NQ))
         """Inverse joint-space inertia of each arm (armature included), shape (4, 7, 7) [1/(kg m^2)]."""
         self.bias = np.zeros((n, NQ))
         """Gravity + Coriolis + centrifugal torques of each arm, shape (4, 7) [N m]."""
-        self._minv_flat, self._bias_flat = self.minv.reshape(-1), self.bias.reshape(-1)
         self.jacobian = np.zeros((n, 6, NQ))
         """Paddle Jacobian (rows: linear; angular, along world axes), shape (4, 6, 7)."""
         self.paddle_pose = np.zeros((n, 4, 4))
@@ -197,8 +196,9 @@ class ArenaKinematics:
     # --- one arm (planning, tests) -----------------------------------------------------------
     def update_gravity(self, on: bool) -> None:
         """Switch gravity on or off in every Pinocchio model (follow `Physics.set_gravity`)."""
+        self.gravity_on = bool(on)
         g = np.array([0.0, 0.0, -self.gravity if on else 0.0, 0.0, 0.0, 0.0])
-        for model in (*self.arm_models, self.model):
+        for model in self.arm_models:
             model.gravity = pin.Motion(g)
 
     def compute_paddle_pose(self, robot: int, q) -> tuple[np.ndarray, np.ndarray]:
@@ -282,39 +282,42 @@ class ArenaKinematics:
         """Fill `jacobian`, `paddle_pose` and `bias_acc` of the arms `arms` (empty: all four; the
         others' entries are left as they were; never `minv`, `bias`). Layout of `update_dynamics`.
         """
-        model, data = self.model, self.data
-        q, dq = q.reshape(-1), dq.reshape(-1)
-        pin.forwardKinematics(model, data, q, dq, self._zero_acc)
-        pin.computeJointJacobians(model, data)  # From the placements just computed.
-        self._update_frames(arms or self._all_arms)
+        q, dq = q.reshape(NUM_ROBOTS, NQ), dq.reshape(NUM_ROBOTS, NQ)
+        forward, jacobians, zero = pin.forwardKinematics, pin.computeJointJacobians, self._zero_acc
+        models, datas = self.arm_models, self._control_datas
+        for i in arms or self._all_arms:
+            model, data = models[i], datas[i]
+            forward(model, data, q[i], dq[i], zero)
+            jacobians(model, data)  # From the placements just computed.
+            self._update_frame(i, model, data)
 
-    def update_dynamics(self, q: np.ndarray, dq: np.ndarray) -> None:
-        """Fill `minv`, `bias`, `jacobian`, `paddle_pose` and `bias_acc` of all four arms.
+    def update_dynamics(self, q: np.ndarray, dq: np.ndarray, arms: Sequence[int] = ()) -> None:
+        """Fill `minv`, `bias`, `jacobian`, `paddle_pose` and `bias_acc` of the arms `arms`
+        (empty: all four; the others' entries are left as they were).
 
-        Three Pinocchio passes over the 28-DoF model plus three cheap calls per arm; no checks.
+        Three Pinocchio passes per arm plus three cheap calls; no checks.
 
         Args:
-            q: Joint positions, C-contiguous float64 of shape (28,) or (4, 7) [rad].
+            q: Joint positions, C-contiguous float64 of shape (4, 7) or (28,) [rad].
             dq: Joint velocities, same layout [rad/s].
+            arms: The arms to update.
         """
-        model, data = self.model, self.data
-        q, dq = q.reshape(-1), dq.reshape(-1)
-        # computeMinverse also leaves oMi and the world Jacobians data.J at q.
-        np.take(pin.computeMinverse(model, data, q), self._minv_idx, out=self._minv_flat)
-        # The bias torques; then data.a = the joints' bias accelerations (zero joint
-        # acceleration) for the paddles' Jdot qdot (RNEA does not leave data.a set).
-        self._bias_flat[:] = pin.nonLinearEffects(model, data, q, dq)
-        pin.forwardKinematics(model, data, q, dq, self._zero_acc)
-        self._update_frames(self._all_arms)
+        q, dq = q.reshape(NUM_ROBOTS, NQ), dq.reshape(NUM_ROBOTS, NQ)
+        minv, bias, zero = self.minv, self.bias, self._zero_acc
+        models, datas = self.arm_models, self._control_datas
+        for i in arms or self._all_arms:
+            model, data, qi, dqi = models[i], datas[i], q[i], dq[i]
+            # computeMinverse fills the whole matrix, and leaves the world Jacobians data.J at q.
+            minv[i] = pin.computeMinverse(model, data, qi)
+            # The bias torques; then data.a = the joints' bias accelerations (zero joint
+            # acceleration) for the paddle's Jdot qdot (RNEA does not leave data.a set).
+            bias[i] = pin.nonLinearEffects(model, data, qi, dqi)
+            pin.forwardKinematics(model, data, qi, dqi, zero)
+            self._update_frame(i, model, data)
 
-    def _update_frames(self, arms: Sequence[int]) -> None:
-        model, data = self.model, self.data
-        jac, pose, acc = self.jacobian, self.paddle_pose, self.bias_acc
-        cols, frames = self._slices, self._frames
-        frame_jacobian, frame_acc = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
-        placement = pin.updateFramePlacement  # oMf[frame] as the Jacobian set it; faster than oMf
-        for i in arms:
-            frame = frames[i]
-            jac[i] = frame_jacobian(model, data, frame, _LWA)[:, cols[i]]
-            pose[i] = placement(model, data, frame).homogeneous
-            acc[i] = frame_acc(model, data, frame, _LWA).vector
+    def _update_frame(self, i: int, model: pin.Model, data: pin.Data) -> None:
+        frame = self._arm_frames[i]
+        self.jacobian[i] = pin.getFrameJacobian(model, data, frame, _LWA)
+        # oMf[frame] as the Jacobian set it; faster than reading oMf.
+        self.paddle_pose[i] = pin.updateFramePlacement(model, data, frame).homogeneous
+        self.bias_acc[i] = pin.getFrameClassicalAcceleration(model, data, frame, _LWA).vector

@@ -92,18 +92,18 @@ def test_advance_voids_a_rally_at_the_control_step_whose_controller_fails_as_tic
     got = {}
     for match, play in ((one, _tick), (many, _advance)):
         events = play(match, 2500)
-        osc, update = match.driver.osc, match.driver.osc.update_from_physics
+        law, update = match.driver.joint, match.driver.joint.update  # At every control step.
         failed = []
 
-        def failing(physics, targets, update=update, failed=failed):
+        def failing(ddq, update=update, failed=failed, physics=match.physics):
             if physics.time > 2.5355 and not failed:  # Inside a stretch, 3 control steps on.
                 failed.append(physics.time)
                 raise RuntimeError("injected controller failure")
-            return update(physics, targets)
+            return update(ddq)
 
-        osc.update_from_physics = failing
+        law.update = failing
         events += play(match, 100)
-        osc.update_from_physics = update
+        law.update = update
         events += play(match, 400)
         got[play] = events
     voided = [e for e in got[_tick] if e["type"] == "rally_voided"]

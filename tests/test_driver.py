@@ -17,30 +17,46 @@ def _still_plan(robot: int, q, *, t_hit: float | None) -> JointPlan:
                      coeffs=coeffs)  # fmt: skip
 
 
-def _osc_steps(physics, driver, steps: int) -> list[float]:
-    """Times [s] of the control steps in `steps` physics steps at which the OSC law ran."""
+def _osc_steps(physics, driver, steps: int) -> list[tuple[float, int | None]]:
+    """(time [s], arm, or None for all four) of each operational-space law computed in `steps`
+    physics steps."""
     ran = []
-    update = driver.osc.update_from_physics
-    driver.osc.update_from_physics = lambda *a: ran.append(physics.time) or update(*a)
+    for osc in (driver.osc, *driver.arm_oscs):
+        update = osc.update_from_physics
+
+        def timed(*args, update=update, robot=osc.robot):
+            ran.append((round(physics.time, 6), robot))
+            return update(*args)
+
+        osc.update_from_physics = timed
     physics.step(steps, control=driver.compute_torques, period=driver.rate.period)
     return ran
 
 
-def test_the_operational_space_law_runs_only_around_a_strike_contact(physics):
+def test_the_operational_space_law_drives_an_arm_only_around_its_own_strike_contact(physics):
     driver = ArmDriver(physics)
     q = physics.observe().arm_q
-    driver.update_plans([_still_plan(r, q[r], t_hit=0.505 if r == 2 else None) for r in range(4)])
+    hits = {0: 0.305, 2: 0.505}
+    driver.update_plans([_still_plan(r, q[r], t_hit=hits.get(r)) for r in range(4)])
     ran = _osc_steps(physics, driver, 1000)
     before, after = driver.rate.osc_window
-    assert ran == pytest.approx([0.01 * k for k in range(26, 56)])  # 0.25 s before to 0.05 after
     assert (before, after) == (0.25, 0.05)
+    # From 0.25 s before each contact to 0.05 s after it, each arm alone, the windows overlapping.
+    for robot, first in ((0, 6), (2, 26)):
+        times = [t for t, r in ran if r == robot]
+        assert times == pytest.approx([0.01 * k for k in range(first, first + 30)])
+    assert {r for _, r in ran} == {0, 2}
+    # Every arm holds its plan's pose: arms 0 and 2 under the law, 1 and 3 by computed torque.
+    assert np.abs(physics.observe().arm_q - q).max() < 2e-3
     assert driver.fault is None
 
 
 def test_without_a_window_or_without_servos_the_operational_space_law_always_runs(physics):
     for rate in (ControlRate(osc_window=None), ControlRate(servo=False)):
         driver = ArmDriver(physics, rate=rate)
-        assert len(_osc_steps(physics, driver, 100)) == 10
+        ran = _osc_steps(physics, driver, 100)
+        assert [r for _, r in ran] == [None] * 10  # The law of all four arms at every step.
+        assert driver.compute_striking(physics.time) == [0, 1, 2, 3]
 
 
 def test_arms_between_strikes_hold_their_plan_under_computed_torque(physics):

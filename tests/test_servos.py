@@ -103,7 +103,7 @@ def test_between_strikes_the_joints_get_computed_torque_and_the_servos_pull(phys
     gap = np.asarray(physics.cfg.ready_q) - d.qpos[physics.qpos_idx]
     expected += np.asarray(physics.cfg.servo_stiffness) * gap
     physics.step(1, control=driver.compute_torques, period=10)
-    assert not osc_calls and not driver.is_striking(physics.time)
+    assert not osc_calls and not driver.compute_striking(physics.time)
     np.testing.assert_allclose(_joint_torques(physics), expected, atol=1e-9)
     bias = d.qfrc_bias[dof] - d.qfrc_passive[dof]
     assert np.abs(_joint_torques(physics)[0] - bias[0]).max() > 1.0  # The servos' share is real.

@@ -21,8 +21,9 @@ state, the targets or Pinocchio's terms reaches the unclipped torque, which is c
 final clip; then `NonFiniteControl` is raised (naming the arms and the quantities) and no torque
 is returned.
 
-The hot path is a handful of Pinocchio calls over the 28-DoF four-arm model and ~30 numpy
-operations on (4, ., .) stacks with preallocated outputs.
+The hot path is a handful of Pinocchio calls per arm and ~30 numpy operations on (n, ., .)
+stacks with preallocated outputs; an instance drives all four arms (n = 4) or one (n = 1: the
+arm driver runs the law only for the arm whose strike is near).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from control.arm.paddle_targets import PaddleTargets
 from control.kinematics import NQ, ArenaKinematics
 from control.linalg import clip, solve_linear
 from sim import NUM_ROBOTS, Physics
+from sim.constants import check_robot
 from sim.physics import is_all_finite
 
 
@@ -41,12 +43,16 @@ class NonFiniteControl(ValueError):
     """A controller met a NaN or an infinity (state, targets or result): no torques returned."""
 
 
-def compute_nonfinite_message(controller: str, quantities: dict[str, np.ndarray]) -> str:
-    """Which arms hold non-finite values in which of `quantities` (arms along axis 0 of each)."""
+def compute_nonfinite_message(
+    controller: str, quantities: dict[str, np.ndarray], first: int = 0
+) -> str:
+    """Which arms hold non-finite values in which of `quantities` (arms along axis 0 of each,
+    the first of them arm `first`)."""
     bad = []
     for name, values in quantities.items():
         values = np.asarray(values)
         arms = np.flatnonzero(~np.isfinite(values.reshape(values.shape[0], -1)).all(axis=1))
+        arms += first
         if arms.size:
             plural = "s" if arms.size > 1 else ""
             bad.append(f"{name} of arm{plural} {', '.join(map(str, arms))}")
@@ -54,23 +60,29 @@ def compute_nonfinite_message(controller: str, quantities: dict[str, np.ndarray]
 
 
 class OperationalSpaceController:
-    """Paddle pose/velocity/acceleration tracking for all four arms at once.
+    """Paddle pose/velocity/acceleration tracking for all four arms at once, or for one.
 
-    One instance owns the Pinocchio data and every buffer; `update` returns a (4, 7) torque
-    array that is overwritten by the next call.
+    One instance owns every buffer (the Pinocchio terms are `kin`'s); `update` returns an (n, 7)
+    torque array that is overwritten by the next call: n = 4 for all arms, n = 1 for `robot`.
     """
 
-    def __init__(self, kin: ArenaKinematics, cfg: OscConfig | None = None) -> None:
+    def __init__(
+        self, kin: ArenaKinematics, cfg: OscConfig | None = None, robot: int | None = None
+    ) -> None:
         self.kin = kin
         self.cfg = cfg = cfg or OscConfig()
-        n = NUM_ROBOTS
+        self.robot = robot
+        """The one arm driven, or ``None`` for all four."""
+        rows = slice(None) if robot is None else slice(check_robot(robot), robot + 1)
+        self._rows = rows  # This instance's arms in the (4, ...) arrays of `kin` and the targets.
+        self._arms = () if robot is None else (robot,)  # The arms `kin` updates (() = all).
+        n = NUM_ROBOTS if robot is None else 1
         self._emax_raw = np.array([cfg.max_pos_error] * 3 + [cfg.max_rot_error] * 3)
         self._reg = np.diag([cfg.singular_damping_pos] * 3 + [cfg.singular_damping_rot] * 3)
         self._tau_max = kin.torque_limits
         self._q_lo = kin.lower + cfg.limit_margin
         self._q_hi = kin.upper - cfg.limit_margin
         self._v_max = kin.speed_limits * cfg.speed_fraction
-        self._gravity_on = True
         kin.update_gravity(True)
         # Pose error: E = [Rd | pd | -I] @ B with B = [[R^T, 0], [0, 1], [0, p]] copied from the
         # paddle's homogeneous matrix, so E = [Rd R^T | pd - p]; then err = vec(E) @ W with the
@@ -78,7 +90,10 @@ class OperationalSpaceController:
         self._b = np.zeros((n, 7, 4))
         self._b[:, 3, 3] = 1.0
         self._b_rot, self._b_pos = self._b[:, :3, :3], self._b[:, 4:, 3]  # R^T and p go here
-        pose = kin.paddle_pose  # Updated in place by `kin`: these views stay current.
+        # Views of `kin`'s terms (updated in place by `kin`: these views stay current).
+        self._jac, self._minv = kin.jacobian[rows], kin.minv[rows]
+        self._bias, self._bias_acc = kin.bias[rows], kin.bias_acc[rows]
+        pose = kin.paddle_pose[rows]
         self._pose_rot_t, self._pose_pos = pose[:, :3, :3].transpose(0, 2, 1), pose[:, :3, 3]
         w = np.zeros((12, 6))
         w[[3, 7, 11], [0, 1, 2]] = cfg.kp_pos
@@ -105,8 +120,10 @@ class OperationalSpaceController:
         )
         self._tau_max = np.broadcast_to(self._tau_max, full7).copy()
         self._tau_min = -self._tau_max
-        # Work buffers, and views of them made once.
-        self._state = np.zeros((2, n, NQ))
+        # Work buffers, and views of them made once. The state is every arm's (as read).
+        self._all_state = np.zeros((2, NUM_ROBOTS, NQ))
+        self._all_q, self._all_dq = self._all_state[0], self._all_state[1]
+        self._state = self._all_state[:, rows]
         self._q, self._dq = self._state[0], self._state[1]
         self._dq_col = self._dq[:, :, None]
         self._e = np.zeros((n, 3, 4))
@@ -151,19 +168,18 @@ class OperationalSpaceController:
     @property
     def state(self) -> np.ndarray:
         """The arms' joint positions [rad] and speeds [rad/s] of the last update, (2, 4, 7) (a
-        view, overwritten by the next update)."""
-        return self._state
+        view, overwritten by the next update; every arm's, whichever this instance drives)."""
+        return self._all_state
 
     @property
     def gravity_on(self) -> bool:
-        """Whether the controller compensates gravity."""
-        return self._gravity_on
+        """Whether the controller compensates gravity (its kinematics' models have it)."""
+        return self.kin.gravity_on
 
     def update_gravity(self, on: bool) -> None:
-        """Compensate gravity or not (follow `Physics.set_gravity`)."""
-        if bool(on) != self._gravity_on:
-            self._gravity_on = bool(on)
-            self.kin.update_gravity(self._gravity_on)
+        """Compensate gravity or not (follow `Physics.set_gravity`), in the shared kinematics."""
+        if bool(on) != self.kin.gravity_on:
+            self.kin.update_gravity(on)
 
     # --- control -----------------------------------------------------------------------------
     def update_from_physics(self, physics: Physics, targets: PaddleTargets) -> np.ndarray:
@@ -172,13 +188,13 @@ class OperationalSpaceController:
         Raises:
             NonFiniteControl: as `update`.
         """
-        if physics.gravity_on != self._gravity_on:
-            self.update_gravity(physics.gravity_on)
-        physics.copy_arm_state(self._q, self._dq)
+        if physics.gravity_on != self.kin.gravity_on:
+            self.kin.update_gravity(physics.gravity_on)
+        physics.copy_arm_state(self._all_q, self._all_dq)
         return self._update(targets)
 
     def update(self, q: np.ndarray, dq: np.ndarray, targets: PaddleTargets) -> np.ndarray:
-        """Torques (4, 7) [N m] for joint positions `q` (4, 7) [rad] and speeds `dq` [rad/s].
+        """Torques (n, 7) [N m] for joint positions `q` (4, 7) [rad] and speeds `dq` [rad/s].
 
         `q` and `dq` must hold finite values (the physics' state; the targets are checked when
         set). The returned array is reused by the next call.
@@ -188,37 +204,36 @@ class OperationalSpaceController:
                 torques (targets written directly bypass their own checks); the reused output
                 array then holds NaN.
         """
-        self._q[:] = q
-        self._dq[:] = dq
+        self._all_q[:] = q
+        self._all_dq[:] = dq
         return self._update(targets)
 
     def _update(self, targets: PaddleTargets) -> np.ndarray:
-        kin = self.kin
         add, sub, mul, mm = np.add, np.subtract, np.multiply, np.matmul
-        q, state, s_tmp = self._q, self._state, self._s_tmp
-        kin.update_dynamics(q, self._dq)
-        jac, xt, linv = kin.jacobian, self._xt, self._linv
-        mm(jac, kin.minv, xt)  # J M^-1 (= (M^-1 J^T)^T, M symmetric)
+        state, s_tmp, rows = self._state, self._s_tmp, self._rows
+        self.kin.update_dynamics(self._all_q, self._all_dq, self._arms)
+        jac, xt, linv = self._jac, self._xt, self._linv
+        mm(jac, self._minv, xt)  # J M^-1 (= (M^-1 J^T)^T, M symmetric)
         mm(xt, jac.transpose(0, 2, 1), linv)
         add(linv, self._reg, linv)
         # Pose error, scaled by the stiffness and clipped (NaN-propagating clips throughout).
         err = self._err
         self._b_rot[...] = self._pose_rot_t
         self._b_pos[...] = self._pose_pos
-        mm(targets.pose_rows, self._b, self._e)
+        mm(targets.pose_rows[rows], self._b, self._e)
         mm(self._e_flat, self._w, err)
         clip(err, self._emin, self._emax, out=err)
         # Desired task acceleration a* = Kp e + Kd (v_d - J dq) + a_d - Jdot dq.
         acc, tmp6 = self._acc, self._tmp6
         mm(jac, self._dq_col, self._xdot)
-        sub(targets.vel, self._xdot_flat, tmp6)
+        sub(targets.vel[rows], self._xdot_flat, tmp6)
         mul(tmp6, self._kd, tmp6)
         add(err, tmp6, acc)
-        add(acc, targets.acc, acc)
-        sub(acc, kin.bias_acc, acc)
+        add(acc, targets.acc[rows], acc)
+        sub(acc, self._bias_acc, acc)
         # Posture torque tau0 = Kp_n (q_n - q) - Kd_n dq, and its task effect J M^-1 tau0.
         tau0 = self._tau0
-        self._s_ref_q[...] = targets.posture
+        self._s_ref_q[...] = targets.posture[rows]
         sub(self._s_ref, state, s_tmp)
         mul(s_tmp, self._s_gain, s_tmp)
         add(self._s_tmp_q, self._s_tmp_dq, tau0)
@@ -228,7 +243,7 @@ class OperationalSpaceController:
         mm(self._force_row, jac, self._row7)
         tau = self._tau
         add(self._row7_flat, tau0, tau)
-        add(tau, kin.bias, tau)
+        add(tau, self._bias, tau)
         # Joint-limit push-back and over-speed brake (not projected: they protect the arm).
         clip(state, self._s_lo, self._s_hi, out=s_tmp)
         sub(s_tmp, state, s_tmp)
@@ -238,7 +253,7 @@ class OperationalSpaceController:
         # Checked before the clip, which would turn an infinity into a limit torque.
         if not is_all_finite(self._tau_flat):
             message = compute_nonfinite_message(
-                "operational-space control", self._quantities(targets)
+                "operational-space control", self._quantities(targets), first=rows.start or 0
             )
             tau.fill(np.nan)  # A stale reference to the reused buffer is no torque either.
             raise NonFiniteControl(message)
@@ -246,12 +261,14 @@ class OperationalSpaceController:
         return tau
 
     def _quantities(self, targets: PaddleTargets) -> dict[str, np.ndarray]:
-        """The inputs, Pinocchio's terms and the unclipped torques by name (`NonFiniteControl`)."""
-        kin = self.kin
+        """The inputs, Pinocchio's terms and the unclipped torques by name (`NonFiniteControl`),
+        this instance's arms only."""
+        kin, rows = self.kin, self._rows
         return {
-            "q": self._q, "dq": self._dq, "targets.pos": targets.pos, "targets.rot": targets.rot,
-            "targets.pose_rows": targets.pose_rows[:, :, 4:], "targets.vel": targets.vel,
-            "targets.acc": targets.acc, "targets.posture": targets.posture, "Minv": kin.minv,
-            "bias": kin.bias, "jacobian": kin.jacobian, "paddle_pose": kin.paddle_pose,
-            "bias_acc": kin.bias_acc, "torque": self._tau,
+            "q": self._q, "dq": self._dq, "targets.pos": targets.pos[rows],
+            "targets.rot": targets.rot[rows], "targets.pose_rows": targets.pose_rows[rows, :, 4:],
+            "targets.vel": targets.vel[rows], "targets.acc": targets.acc[rows],
+            "targets.posture": targets.posture[rows], "Minv": self._minv, "bias": self._bias,
+            "jacobian": self._jac, "paddle_pose": kin.paddle_pose[rows],
+            "bias_acc": self._bias_acc, "torque": self._tau,
         }  # fmt: skip

@@ -7,8 +7,8 @@ For each arm with a plan, at the plan's reference ``(q_d, dq_d, ddq_d)``::
     acc      = J(q_d) ddq_d + Jdot dq_d
     posture  = q_d                     the null-space posture follows the plan too
 
-All four arms' kinematics come from one batched pass (`ArenaKinematics.update_dynamics` at the
-reference state), into preallocated buffers.
+The arms' kinematics at the reference state come from `ArenaKinematics.update_kinematics`, into
+preallocated buffers.
 """
 
 from __future__ import annotations
@@ -66,8 +66,15 @@ class PaddleTracker:
             if held[r] is not plan or t < plan.t_end:  # A written hold stays as it is.
                 plan.sample_into(t, refs[r])
 
-    def update_targets(self, plans: Sequence[JointPlan], t: float, targets: PaddleTargets) -> None:
-        """Set the targets of every arm that has a plan in `plans` to its reference at `t` [s].
+    def update_targets(
+        self,
+        plans: Sequence[JointPlan],
+        t: float,
+        targets: PaddleTargets,
+        arms: Sequence[int] | None = None,
+    ) -> None:
+        """Set the targets of every arm that has a plan in `plans` (of those in `arms`, default
+        all) to its reference at `t` [s].
 
         Arms without a plan keep their targets. Plans are identified by their `robot`; a later
         plan for the same robot wins.
@@ -78,6 +85,8 @@ class PaddleTracker:
         held = self._held
         for plan in plans:
             r = plan.robot
+            if arms is not None and r not in arms:
+                continue
             if t >= plan.t_end:
                 if held[r] is plan:
                     continue  # Holding still: its targets are already set.

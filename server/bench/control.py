@@ -3,9 +3,10 @@
 Strike states are drawn with a fixed seed from the hitting zone of one robot. Each is planned
 from the ready pose by `control.ArmPlanner.plan_strike` (inverse kinematics, joint-space
 profile, limit and inverse-dynamics checks) and, when feasible, flown in MuJoCo: at the match's
-control rate (`control.driver.ArmDriver`, its `ControlRate`) `control.PaddleTracker` turns
-the four arms' joint plans into paddle targets (the other three arms hold their ready pose) and
-the operational-space controller computes all four arms. At
+control rate (`control.driver.ArmDriver`, its `ControlRate`): around the contact
+`control.PaddleTracker` turns the striking arm's joint plan into paddle targets for its
+operational-space law, and computed torque drives the other three (holding their ready pose) and
+the striking arm before that. At
 ``t_hit`` the paddle face (MuJoCo's site; the back face when the plan strikes with it) is
 compared with the strike state.
 """
@@ -146,7 +147,8 @@ def run_bench_control(cmd: BenchControl) -> int:
     physics = Physics()
     m, d = physics.model, physics.data
     driver = ArmDriver(physics)  # The match's arm driver, at its control rate.
-    kin, osc, tracker, rate = driver.kin, driver.osc, driver.tracker, driver.rate
+    kin, tracker, rate = driver.kin, driver.tracker, driver.rate
+    osc = driver.arm_oscs[cmd.robot]  # The striking arm's law (around its contact).
     planner = ArmPlanner(kin)
     dt = m.opt.timestep
     site = m.site(paddle_site_name(cmd.robot)).id
@@ -248,12 +250,12 @@ def run_bench_control(cmd: BenchControl) -> int:
     print(f"velocity error [m/s]:  median {med[2]:6.3f}   p95 {p95[2]:6.3f}")
     print(f"angular speed at contact [rad/s]: median {med[3]:.2f}   p95 {p95[3]:.2f}")
     for name, label in (
-        ("tracker", "PaddleTracker"),
-        ("osc", "OSC"),
-        ("both", "tracker + OSC + servo references"),
+        ("tracker", "PaddleTracker, striking arm"),
+        ("osc", "OSC, striking arm"),
+        ("both", "all four arms' torques (either law, servo references)"),
     ):
         print(
-            f"cost per computation of the law, all four arms, {label}: median "
+            f"cost per computation of the law, {label}: median "
             f"{stat[name][0]:.1f} us, p95 {stat[name][1]:.1f} us"
         )
     summary = {
