@@ -43,13 +43,13 @@ class PaddleTracker:
         self._vel_rows, self._acc_rows = self._vel[:, :, 0], self._acc[:, :, 0]
         self._arm_refs = [self._ref[:, r] for r in range(NUM_ROBOTS)]  # (3, 7) views
         self._rows: list[int] = []
-        self._held: list[JointPlan | None] = [
-            None
-        ] * NUM_ROBOTS  # Plans whose final hold is written.
+        self._held: list[JointPlan | None] = [None] * NUM_ROBOTS  # Final holds in the targets,
+        self._ref_held: list[JointPlan | None] = [None] * NUM_ROBOTS  # and in the reference.
 
     def reset(self) -> None:
         """Forget which holds are already written (after the plans were replaced wholesale)."""
         self._held = [None] * NUM_ROBOTS
+        self._ref_held = [None] * NUM_ROBOTS
 
     @property
     def reference(self) -> np.ndarray:
@@ -60,11 +60,16 @@ class PaddleTracker:
         """Set the `reference` of every arm that has a plan in `plans` to the plan at `t` [s],
         without the targets (a joint-space law's step): the next `update_targets` still
         computes every arm's targets from its plan."""
-        refs, held = self._arm_refs, self._held
+        refs, held = self._arm_refs, self._ref_held
         for plan in plans:
             r = plan.robot
-            if held[r] is not plan or t < plan.t_end:  # A written hold stays as it is.
-                plan.sample_into(t, refs[r])
+            if t >= plan.t_end:
+                if held[r] is plan:
+                    continue  # Holding still: its final reference is already written.
+                held[r] = plan
+            else:
+                held[r] = None
+            plan.sample_into(t, refs[r])
 
     def update_targets(
         self,
