@@ -33,15 +33,20 @@ class Arc:
     dt: float
     """Timestep of the discrete-flight correction [s]."""
 
+    def __post_init__(self) -> None:
+        # `position`'s coefficients, computed once.
+        object.__setattr__(self, "_u", self.vel + 0.5 * self.dt * self.g)
+        object.__setattr__(self, "_half_g", 0.5 * self.g)
+
     @property
     def u(self) -> np.ndarray:
         """Velocity of the parabola through the grid points, ``vel + g dt/2`` [m/s]."""
-        return self.vel + 0.5 * self.dt * self.g
+        return self._u.copy()  # type: ignore[attr-defined]
 
     def position(self, t) -> np.ndarray:
         """Ball centre at time(s) `t`, shape (3,) or (n, 3) [m]."""
         s = np.asarray(t, dtype=float)[..., None] - self.t0
-        return self.pos + self.u * s + 0.5 * self.g * s * s
+        return self.pos + self._u * s + self._half_g * s * s  # type: ignore[attr-defined]
 
     def velocity(self, t) -> np.ndarray:
         """Ball velocity at time(s) `t`, shape (3,) or (n, 3) [m/s]."""
