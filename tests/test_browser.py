@@ -29,7 +29,7 @@ from pages import (
     yellow,
 )  # fmt: skip
 
-from server.bench.viewer import count_updates, open_counted_page
+from server.bench.viewer import count_updates, open_counted_page, set_drawn
 
 require_chromium()
 from playwright.sync_api import sync_playwright  # noqa: E402
@@ -131,13 +131,15 @@ def test_unticking_gravity_changes_the_matchs_parameters(served):
 
 def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     browser, first, game, url = served
-    # The two other pages keep their 3D views out of sight: software WebGL draws every visible
-    # page on the CPU, and a first draw of the arena takes a minute on a loaded 2-core machine.
-    # They still take every scene update (counted in their worker and on their main thread) and
-    # show the panel.
+    # All three pages keep their 3D views out of sight (the drawing is the other tests' part):
+    # software WebGL draws every visible page on the CPU, in the browser's one GPU process, and
+    # on a slow 2-core machine a drawn page next to two new ones has left its main thread busy
+    # for minutes. The pages still take every scene update (counted in their worker and on their
+    # main thread) and show the panel.
+    set_drawn(first, False)
     others = [open_counted_page(browser, url, viewport=(960, 600), draw=False) for _ in range(2)]
     try:
-        for page in others:  # Out of sight, as `draw=False` asks.
+        for page in (first, *others):  # Out of sight, as asked.
             assert page.evaluate(_VIEW_BOTTOM) < 0
         game.wait(lambda g: g["running"])
         deadline = time.monotonic() + 120
@@ -162,6 +164,7 @@ def test_three_pages_at_once_get_the_stream_and_see_one_game(served):
     finally:
         for page in others:
             page.close()
+        set_drawn(first, True)
     assert np.isfinite(game()["time"])
 
 

@@ -62,17 +62,43 @@ PAGE_COUNTER = """
 """
 """Counts the same batches as they reach the page's main thread (an init script)."""
 
-OUT_OF_SIGHT = """
-(() => {
+_OUT_OF_SIGHT_CSS = (
+    'div[style*="z-index: 0"]:has(> div > div > canvas) '
+    "{ transform: translateY(-300vh) !important; }"
+)
+_OUT_OF_SIGHT_ID = "spikeball-out-of-sight"
+
+OUT_OF_SIGHT = f"""
+(() => {{
   const style = document.createElement('style');
-  style.textContent = 'div[style*="z-index: 0"]:has(> div > div > canvas) '
-    + '{ transform: translateY(-300vh) !important; }';
+  style.id = '{_OUT_OF_SIGHT_ID}';
+  style.textContent = {json.dumps(_OUT_OF_SIGHT_CSS)};
   document.addEventListener('DOMContentLoaded', () => document.head.appendChild(style));
-})();
+}})();
 """
 """Moves the page's 3D view out of sight from the start (an init script): viser then skips drawing
 it, while the page still takes every message and shows the panel. Software WebGL draws each
 visible page on the CPU, where a first draw of the arena can take a minute."""
+
+_SET_DRAWN = f"""
+(drawn) => {{
+  const style = document.getElementById('{_OUT_OF_SIGHT_ID}');
+  if (drawn) {{
+    if (style) style.remove();
+  }} else if (!style) {{
+    const added = document.createElement('style');
+    added.id = '{_OUT_OF_SIGHT_ID}';
+    added.textContent = {json.dumps(_OUT_OF_SIGHT_CSS)};
+    document.head.appendChild(added);
+  }}
+}}
+"""
+
+
+def set_drawn(page, drawn: bool) -> None:
+    """Move an open page's 3D view out of sight (`drawn` false, as `OUT_OF_SIGHT` does from the
+    start) or back into sight."""
+    page.evaluate(_SET_DRAWN, drawn)
 
 
 def find_chromium() -> str | None:
